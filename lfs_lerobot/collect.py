@@ -1,0 +1,290 @@
+"""Oracle demonstrations -> a LeRobot v3.0 dataset, in parallel, resumable after any interruption.
+
+Each episode slot is rolled out by a worker and staged as one compressed `.npz` (written to a
+temporary name, then renamed, so a staged file is always complete). Once every slot is staged,
+the dataset is built in a temporary folder, finalized and renamed into place; a run killed at
+any moment therefore leaves either a complete dataset or staged episodes that the next run keeps.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+import shutil
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from tqdm import tqdm
+
+from lfs_lerobot.envs.configuration_envs import LfsEnvConfig
+
+METADATA_FILE = "meta/lfs_lerobot.json"
+MAX_ATTEMPTS = 10  # seeds tried per slot when only successful episodes are kept
+
+
+@dataclass
+class CollectionPlan:
+    preset: str
+    env: dict[str, Any]  # LfsEnvConfig fields, `type` included
+    oracle: dict[str, Any]
+    episodes: int
+    seed: int = 0
+    keep_only_successful: bool = False
+    root: Path = field(default_factory=Path)
+    workers: int = 1
+
+    def settings(self) -> dict[str, Any]:
+        """What determines the data: two runs with equal settings produce identical datasets."""
+        return {k: v for k, v in asdict(self).items() if k not in ("root", "workers")}
+
+
+def make_env_config(settings: dict[str, Any]) -> LfsEnvConfig:
+    fields_ = dict(settings)
+    return LfsEnvConfig.get_choice_class(fields_.pop("type"))(**fields_)
+
+
+def make_env(env_cfg: LfsEnvConfig) -> gym.Env:
+    """The same construction LeRobot's `EnvConfig.create_envs` uses, for one env."""
+    return gym.make(env_cfg.gym_id, disable_env_checker=True, **env_cfg.gym_kwargs)
+
+
+def read_metadata(root: Path) -> dict[str, Any] | None:
+    path = Path(root) / METADATA_FILE
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+# ----------------------------------------------------------------------------- rollouts
+
+
+def rollout(env: gym.Env, oracle, seed: int) -> dict[str, np.ndarray]:
+    """One oracle episode: frames before each action, the action, and what followed it."""
+    sim = env.unwrapped
+    obs, _ = env.reset(seed=seed)
+    oracle.reset(sim)
+    frames = {cam: [] for cam in obs["pixels"]}
+    actions, rewards, successes = [], [], []
+    done = False
+    while not done:
+        for cam, img in obs["pixels"].items():
+            frames[cam].append(img)
+        action = oracle.act(sim)
+        obs, reward, terminated, truncated, info = env.step(action)
+        actions.append(action)
+        rewards.append(reward)
+        successes.append(bool(info.get("is_success", False)))
+        done = terminated or truncated
+    episode = {f"frames/{cam}": np.stack(f) for cam, f in frames.items()}
+    episode.update(
+        action=np.asarray(actions, np.float32),
+        reward=np.asarray(rewards, np.float32),
+        success=np.asarray(successes, bool),
+        seed=np.int64(seed),
+    )
+    return episode
+
+
+class _Worker:
+    """Holds one env and oracle per process (built once, reused for every slot)."""
+
+    env: gym.Env | None = None
+    oracle = None
+
+    @classmethod
+    def init(cls, plan: CollectionPlan) -> None:
+        from lfs_lerobot.oracles import make_oracle
+
+        cls.plan = plan
+        cls.env = make_env(make_env_config(plan.env))
+        cls.oracle = make_oracle(plan.oracle)
+
+    @classmethod
+    def run_slot(cls, slot: int) -> dict[str, Any]:
+        plan, start = cls.plan, time.perf_counter()
+        for attempt in range(MAX_ATTEMPTS if plan.keep_only_successful else 1):
+            episode = rollout(cls.env, cls.oracle, plan.seed + slot + attempt * plan.episodes)
+            if not plan.keep_only_successful or episode["success"].any():
+                break
+        else:
+            raise RuntimeError(
+                f"The oracle failed {MAX_ATTEMPTS} seeds in a row for episode {slot}; "
+                "set keep_only_successful=false or check the oracle."
+            )
+        path = _staging_dir(plan.root) / f"episode_{slot:06d}.npz"
+        tmp = path.with_suffix(".tmp.npz")
+        np.savez_compressed(tmp, **episode)
+        os.replace(tmp, path)
+        return {"slot": slot, **_episode_summary(episode), "seconds": time.perf_counter() - start}
+
+
+def _episode_summary(episode: dict[str, np.ndarray]) -> dict[str, Any]:
+    return {"seed": int(episode["seed"]), "return": float(episode["reward"].sum()),
+            "success": bool(episode["success"].any()), "length": len(episode["action"])}
+
+
+# ----------------------------------------------------------------------------- staging
+
+
+def _staging_dir(root: Path) -> Path:
+    return root.with_name(root.name + ".staging")
+
+
+def _staged_slots(root: Path) -> set[int]:
+    return {int(p.stem.split("_")[1]) for p in _staging_dir(root).glob("episode_*[0-9].npz")}
+
+
+def _prepare_staging(plan: CollectionPlan) -> None:
+    staging = _staging_dir(plan.root)
+    staging.mkdir(parents=True, exist_ok=True)
+    plan_file = staging / "plan.json"
+    settings = json.loads(json.dumps(plan.settings()))
+    if plan_file.is_file():
+        previous = json.loads(plan_file.read_text())
+        if previous != settings:
+            raise ValueError(
+                f"An interrupted collection with other settings is staged at {staging}. "
+                f"Staged: {previous}. Requested: {settings}. Run it again with the staged settings to "
+                f"resume it, or delete {staging} to start over."
+            )
+    else:
+        plan_file.write_text(json.dumps(settings, indent=2))
+    for leftover in staging.glob("*.tmp.npz"):  # a worker killed mid-write
+        leftover.unlink()
+
+
+# ----------------------------------------------------------------------------- dataset
+
+
+def dataset_features(env_cfg: LfsEnvConfig, action_names: list[str]) -> dict[str, dict]:
+    image = {"dtype": "video", "shape": (env_cfg.image_size, env_cfg.image_size, 3),
+             "names": ["height", "width", "channels"]}
+    features = {f"observation.images.{cam}": dict(image) for cam in env_cfg.cameras}
+    features["action"] = {"dtype": "float32", "shape": (len(action_names),), "names": action_names}
+    for key, dtype in (("next.reward", "float32"), ("next.done", "bool"), ("next.success", "bool")):
+        features[key] = {"dtype": dtype, "shape": (1,), "names": None}
+    return features
+
+
+def _action_names(env: gym.Env) -> list[str]:
+    sim = env.unwrapped
+    if hasattr(sim, "physics"):
+        model = sim.physics.model
+        return [model.id2name(i, "actuator") for i in range(model.nu)]
+    return [f"a{i}" for i in range(env.action_space.shape[0])]
+
+
+def _build_dataset(plan: CollectionPlan, summaries: list[dict[str, Any]], oracle_info: dict) -> None:
+    from lerobot.datasets import LeRobotDataset
+
+    env_cfg = make_env_config(plan.env)
+    probe = make_env(env_cfg)
+    action_names = _action_names(probe)
+    task = probe.unwrapped.task_description
+    probe.close()
+    building = plan.root.with_name(plan.root.name + ".building")
+    shutil.rmtree(building, ignore_errors=True)
+    dataset = LeRobotDataset.create(
+        repo_id=f"lfs/{plan.preset}", fps=env_cfg.fps, features=dataset_features(env_cfg, action_names),
+        root=building, robot_type=f"{env_cfg.type}_{env_cfg.task}", use_videos=True,
+        image_writer_threads=4,
+    )
+    staging = _staging_dir(plan.root)
+    for slot in tqdm(range(plan.episodes), desc="writing dataset", unit="episode"):
+        with np.load(staging / f"episode_{slot:06d}.npz") as episode:
+            n = len(episode["action"])
+            for t in range(n):
+                frame = {f"observation.images.{cam}": episode[f"frames/{cam}"][t] for cam in env_cfg.cameras}
+                frame.update({
+                    "action": episode["action"][t],
+                    "next.reward": episode["reward"][t : t + 1],
+                    "next.done": np.array([t == n - 1]),
+                    "next.success": episode["success"][t : t + 1],
+                    "task": task,
+                })
+                dataset.add_frame(frame)
+        dataset.save_episode()
+    dataset.finalize()
+    returns = [s["return"] for s in summaries]
+    metadata = {
+        "preset": plan.preset, "env": plan.env, "oracle": oracle_info, "seed": plan.seed,
+        "keep_only_successful": plan.keep_only_successful, "settings": plan.settings(),
+        "episodes": summaries, "mean_return": float(np.mean(returns)),
+        "success_rate": float(np.mean([s["success"] for s in summaries])),
+        "seconds_per_episode": float(np.mean([s.get("seconds", 0.0) for s in summaries])),
+    }
+    (building / METADATA_FILE).write_text(json.dumps(metadata, indent=2))
+    os.replace(building, plan.root)
+
+
+def collect(plan: CollectionPlan) -> Path:
+    """Collect `plan.episodes` oracle episodes into a LeRobot dataset at `plan.root`; resumable."""
+    from lfs_lerobot.oracles import make_oracle
+
+    plan.root = Path(plan.root)
+    existing = read_metadata(plan.root)
+    if existing is not None:
+        if existing["settings"] == json.loads(json.dumps(plan.settings())):
+            print(f"Dataset already complete at {plan.root} ({plan.episodes} episodes); nothing to do.")
+            return plan.root
+        raise ValueError(
+            f"A dataset with other settings already exists at {plan.root} (collected with "
+            f"{existing['settings']}). Pass root=<another folder> or delete {plan.root}."
+        )
+    if plan.root.exists():
+        raise ValueError(f"{plan.root} exists but is not a dataset made by `lerobot collect`; "
+                         "pass root=<another folder> or delete it.")
+    _prepare_staging(plan)
+    summaries = _collect_missing(plan)
+    _build_dataset(plan, summaries, make_oracle(plan.oracle).describe())
+    shutil.rmtree(_staging_dir(plan.root))
+    meta = read_metadata(plan.root)
+    print(f"Dataset written to {plan.root}: {plan.episodes} episodes, oracle mean return "
+          f"{meta['mean_return']:.1f}, success {100 * meta['success_rate']:.0f}%")
+    return plan.root
+
+
+def _collect_missing(plan: CollectionPlan) -> list[dict[str, Any]]:
+    staging = _staging_dir(plan.root)
+    summaries_file = staging / "summaries.jsonl"
+    done = _staged_slots(plan.root)
+    known = {}
+    if summaries_file.is_file():
+        for line in summaries_file.read_text().splitlines():
+            if line.strip():
+                entry = json.loads(line)
+                known[entry["slot"]] = entry
+    for slot in done - known.keys():  # staged but killed before its summary line was written
+        with np.load(staging / f"episode_{slot:06d}.npz") as ep:
+            known[slot] = {"slot": slot, **_episode_summary(dict(ep))}
+    missing = [s for s in range(plan.episodes) if s not in done]
+    bar = tqdm(total=plan.episodes, initial=len(done), desc=f"collecting {plan.preset}", unit="episode")
+    with open(summaries_file, "a") as log:
+        for result in _run_slots(plan, missing):
+            known[result["slot"]] = result
+            log.write(json.dumps(result) + "\n")
+            log.flush()
+            results = [known[s] for s in known]
+            bar.set_postfix(mean_return=f"{np.mean([r['return'] for r in results]):.1f}",
+                            success=f"{100 * np.mean([r['success'] for r in results]):.0f}%")
+            bar.update(1)
+    bar.close()
+    return [known[s] for s in range(plan.episodes)]
+
+
+def _run_slots(plan: CollectionPlan, slots: list[int]):
+    if not slots:
+        return
+    workers = max(1, min(plan.workers, len(slots)))
+    if workers == 1:
+        _Worker.init(plan)
+        for slot in slots:
+            yield _Worker.run_slot(slot)
+        return
+    # spawn: each worker builds its own simulator and EGL context.
+    context = multiprocessing.get_context("spawn")
+    with context.Pool(workers, initializer=_Worker.init, initargs=(plan,)) as pool:
+        yield from pool.imap_unordered(_Worker.run_slot, slots)

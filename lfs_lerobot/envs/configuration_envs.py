@@ -1,0 +1,90 @@
+"""LeRobot EnvConfigs for our simulator tasks (`lerobot-eval --env.type=lfs_dmc --env.task=...`).
+
+Importing this module registers the configs and the gym ids they build; LeRobot's async eval
+workers unpickle the config in a fresh process, and this import re-registers the ids there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import gymnasium as gym
+from lerobot.configs import FeatureType, PolicyFeature
+from lerobot.envs.configs import EnvConfig
+from lerobot.utils.constants import ACTION, OBS_IMAGES
+
+from lfs_lerobot.envs.dmc import dmc_fps, dmc_task
+
+DMC_GYM_ID = "lfs_lerobot/dmc-v0"
+
+if DMC_GYM_ID not in gym.registry:
+    gym.register(DMC_GYM_ID, entry_point="lfs_lerobot.envs.configuration_envs:make_dmc_env")
+
+
+def make_dmc_env(rerun_path: str | None = None, **kwargs) -> gym.Env:
+    from lfs_lerobot.envs.dmc import DmcEnv
+
+    env = DmcEnv(**kwargs)
+    if rerun_path:
+        from lfs_lerobot.viz.rollout import RerunRolloutRecorder
+
+        env = RerunRolloutRecorder(env, rerun_path)
+    return env
+
+
+@dataclass
+class LfsEnvConfig(EnvConfig):
+    """Settings shared by our tasks; a dataset records them so evaluation can rebuild its env."""
+
+    cameras: list[str] = field(default_factory=lambda: ["fixed"])
+    image_size: int = 256
+    episode_length: int = 500  # policy steps per episode
+    # Write every evaluation episode to this Rerun file (sync envs only: one recording per process).
+    rerun_path: str | None = None
+
+    def _set_features(self, action_dim: int) -> None:
+        shape = (self.image_size, self.image_size, 3)
+        self.features = {ACTION: PolicyFeature(type=FeatureType.ACTION, shape=(action_dim,))}
+        self.features_map = {ACTION: ACTION}
+        for cam in self.cameras:
+            self.features[f"pixels/{cam}"] = PolicyFeature(type=FeatureType.VISUAL, shape=shape)
+            self.features_map[f"pixels/{cam}"] = f"{OBS_IMAGES}.{cam}"
+
+    def recorded_settings(self) -> dict:
+        """The fields a dataset records and `lerobot train/eval` pass back as `--env.<key>`."""
+        return {"type": self.type, "task": self.task, "cameras": list(self.cameras),
+                "image_size": self.image_size, "episode_length": self.episode_length}
+
+
+@EnvConfig.register_subclass("lfs_dmc")
+@dataclass
+class LfsDmcEnvConfig(LfsEnvConfig):
+    task: str | None = "reacher_easy"
+    action_repeat: int = 2
+
+    def __post_init__(self):
+        spec = dmc_task(self.task)
+        self.fps = dmc_fps(self.task, self.action_repeat)
+        self._set_features(spec.action_dim)
+
+    @property
+    def package_name(self) -> str:
+        return __name__
+
+    @property
+    def gym_id(self) -> str:
+        return DMC_GYM_ID
+
+    @property
+    def gym_kwargs(self) -> dict:
+        return {
+            "task": self.task,
+            "cameras": list(self.cameras),
+            "image_size": self.image_size,
+            "action_repeat": self.action_repeat,
+            "max_episode_steps": self.episode_length,
+            "rerun_path": self.rerun_path,
+        }
+
+    def recorded_settings(self) -> dict:
+        return {**super().recorded_settings(), "action_repeat": self.action_repeat}

@@ -1,0 +1,124 @@
+"""DMControl suite tasks as gymnasium envs with pixel observations, in LeRobot's env format.
+
+Observations are `{"pixels": {camera: HxWx3 uint8}}` (LeRobot turns them into
+`observation.images.<camera>`). The same `render_cameras` serves dataset collection and
+evaluation, so the frames a policy sees at evaluation are the frames it was trained on.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import gymnasium as gym
+import numpy as np
+
+
+@dataclass(frozen=True)
+class DmcTask:
+    domain: str
+    task: str
+    control_timestep: float  # seconds per simulator-control step (dm_control's control_timestep)
+    action_dim: int
+
+
+# Checked against dm_control by tests/envs/test_dmc.py; kept as data so that building a config
+# (which happens on every CLI call) never has to load a simulator.
+DMC_TASKS = {
+    "reacher_easy": DmcTask("reacher", "easy", 0.02, 2),
+    "finger_spin": DmcTask("finger", "spin", 0.02, 2),
+    "cheetah_run": DmcTask("cheetah", "run", 0.01, 6),
+    "walker_stand": DmcTask("walker", "stand", 0.025, 6),
+    "walker_walk": DmcTask("walker", "walk", 0.025, 6),
+}
+
+
+def dmc_task(name: str) -> DmcTask:
+    if name not in DMC_TASKS:
+        raise ValueError(f"Unknown DMControl task '{name}'. Valid tasks: {', '.join(DMC_TASKS)}.")
+    return DMC_TASKS[name]
+
+
+def dmc_fps(name: str, action_repeat: int) -> int:
+    return round(1.0 / (dmc_task(name).control_timestep * action_repeat))
+
+
+class DmcEnv(gym.Env):
+    """One dm_control suite task; each policy step repeats the action `action_repeat` times.
+
+    Rewards are summed over the repeat, so returns stay on DMC's 0-1000 scale. DMControl has no
+    success signal: `info["is_success"]` is always False (report returns for these tasks).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+
+    def __init__(
+        self,
+        task: str = "reacher_easy",
+        cameras: tuple[str, ...] | list[str] = ("fixed",),
+        image_size: int = 256,
+        action_repeat: int = 2,
+        render_mode: str = "rgb_array",
+    ):
+        from dm_control import suite
+
+        spec = dmc_task(task)
+        self.task_name = task
+        self.task_description = f"dm_control {spec.domain} {spec.task}"
+        self.task = self.task_description
+        self.cameras = tuple(cameras)
+        self.image_size = int(image_size)
+        self.action_repeat = int(action_repeat)
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": dmc_fps(task, action_repeat)}
+        self._env = suite.load(spec.domain, spec.task, task_kwargs={"random": 0})
+        action_spec = self._env.action_spec()
+        self.action_space = gym.spaces.Box(
+            action_spec.minimum.astype(np.float32), action_spec.maximum.astype(np.float32), dtype=np.float32
+        )
+        image_space = gym.spaces.Box(0, 255, (self.image_size, self.image_size, 3), dtype=np.uint8)
+        self.observation_space = gym.spaces.Dict(
+            {"pixels": gym.spaces.Dict({cam: image_space for cam in self.cameras})}
+        )
+        self._last_obs: dict | None = None
+
+    @property
+    def physics(self):
+        """The live simulator state: for privileged oracles only, never for policies."""
+        return self._env.physics
+
+    def render_cameras(self) -> dict[str, np.ndarray]:
+        return {
+            cam: self.physics.render(self.image_size, self.image_size, camera_id=cam) for cam in self.cameras
+        }
+
+    def _observation(self) -> dict:
+        self._last_obs = {"pixels": self.render_cameras()}
+        return self._last_obs
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if seed is not None:
+            # dm_control draws the episode's initial state from the task's RandomState.
+            self._env.task.random.seed(seed)
+        self._env.reset()
+        return self._observation(), {"is_success": False}
+
+    def step(self, action):
+        action = np.asarray(action, dtype=np.float64)
+        reward, time_step = 0.0, None
+        for _ in range(self.action_repeat):
+            time_step = self._env.step(action)
+            reward += float(time_step.reward or 0.0)
+            if time_step.last():
+                break
+        # dm_control's own limit (1000 control steps) ends the episode as a truncation.
+        truncated = bool(time_step.last())
+        return self._observation(), reward, False, truncated, {"is_success": False}
+
+    def render(self) -> np.ndarray:
+        if self._last_obs is None:
+            return self.render_cameras()[self.cameras[0]]
+        return self._last_obs["pixels"][self.cameras[0]]
+
+    def close(self) -> None:
+        self._env.close()

@@ -1,0 +1,15 @@
+"""Registration of our types with LeRobot's registries (import = registration)."""
+
+import importlib
+
+# Modules whose import registers a LeRobot config subclass (and the gym ids they need).
+REGISTERING_MODULES = (
+    "lfs_lerobot.policies.lfs.configuration_lfs",
+    "lfs_lerobot.envs.configuration_envs",
+)
+
+
+def register_all() -> None:
+    """Import every registering module; cheap (no simulator or torch model is built)."""
+    for name in REGISTERING_MODULES:
+        importlib.import_module(name)

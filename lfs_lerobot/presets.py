@@ -1,0 +1,51 @@
+"""Preset files: plain YAML data in `datasets_cfg/`, `policies/` and `robot_cfg/`.
+
+In a source checkout they are read from the repository's top-level folders; an installed wheel
+carries the same files as `lfs_lerobot/_presets/<folder>/`.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+PRESET_KINDS = {"dataset": "datasets_cfg", "policy": "policies", "robot": "robot_cfg"}
+
+_PACKAGE_DIR = Path(__file__).resolve().parent
+
+
+class PresetError(ValueError):
+    """A preset name, key or value that the user got wrong; the message says how to fix it."""
+
+
+def preset_dir(kind: str) -> Path:
+    folder = PRESET_KINDS[kind]
+    installed = _PACKAGE_DIR / "_presets" / folder
+    return installed if installed.is_dir() else _PACKAGE_DIR.parent / folder
+
+
+def preset_names(kind: str) -> list[str]:
+    return sorted(p.stem for p in preset_dir(kind).glob("*.yaml"))
+
+
+@cache
+def _load(kind: str, name: str) -> dict[str, Any]:
+    path = preset_dir(kind) / f"{name}.yaml"
+    if not path.is_file():
+        valid = ", ".join(preset_names(kind)) or "(none)"
+        raise PresetError(
+            f"Unknown {kind} preset '{name}'. Valid {kind} presets: {valid}. "
+            f"Presets are the YAML files in {preset_dir(kind)}."
+        )
+    data = yaml.safe_load(path.read_text()) or {}
+    if not isinstance(data, dict):
+        raise PresetError(f"Preset file {path} must hold a YAML mapping, found {type(data).__name__}.")
+    return data
+
+
+def load_preset(kind: str, name: str) -> dict[str, Any]:
+    """The preset as a fresh nested dict (callers may modify it)."""
+    return yaml.safe_load(yaml.safe_dump(_load(kind, name)))
