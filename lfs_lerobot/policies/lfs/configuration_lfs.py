@@ -1,8 +1,9 @@
 """Configs of the LfS behavior-cloning policies: `lfs`, `lfs_aug`, `lfs_jitter`, `lfs_overlay`.
 
-They differ only in the training augmentation. Image pipeline, in this order:
+They differ only in the default `augmentation`. Image pipeline, in this order:
 training: random shift (replicate-pad by `shift_pad_fraction` of the side, random crop back to
-the side; 12 px at 256) -> center crop to `crop_fraction` of the side (224 at 256) -> encoder;
+the side; 12 px at 256; every augmentation but "none") -> center crop to `crop_fraction` of the
+side (224 at 256) -> "jitter": color jitter, or "overlay": random overlay -> encoder;
 evaluation: center crop -> encoder.
 """
 
@@ -13,7 +14,8 @@ from dataclasses import dataclass, field
 from lerobot.configs import NormalizationMode, PreTrainedConfig
 from lerobot.optim import AdamConfig
 
-AUGMENTATIONS = ("none", "shift")
+# "jitter" and "overlay" come on top of the random shift.
+AUGMENTATIONS = ("none", "shift", "jitter", "overlay")
 
 
 @PreTrainedConfig.register_subclass("lfs")
@@ -24,6 +26,15 @@ class LfsConfig(PreTrainedConfig):
     augmentation: str = "none"
     crop_fraction: float = 0.875
     shift_pad_fraction: float = 12 / 256
+    # Color jitter strengths (RAD's "strong" setting): factors ~ U[1-s, 1+s], hue ~ U[-h, h] turns.
+    jitter_brightness: float = 0.4
+    jitter_contrast: float = 0.4
+    jitter_saturation: float = 0.4
+    jitter_hue: float = 0.5
+    # Random overlay (SODA/SVEA): frame * (1 - alpha) + image * alpha.
+    overlay_alpha: float = 0.5
+    overlay_dir: str | None = None  # folder of images (e.g. Places365); None = scikit-image's samples
+    overlay_max_images: int = 1000  # a fixed random subset of a large folder, kept in memory
     num_conv_layers: int = 5
     num_filters: int = 32
     hidden_dim: int = 256
@@ -42,7 +53,17 @@ class LfsConfig(PreTrainedConfig):
     def __post_init__(self):
         super().__post_init__()
         if self.augmentation not in AUGMENTATIONS:
-            raise ValueError(f"Unknown augmentation '{self.augmentation}'. Valid: {', '.join(AUGMENTATIONS)}.")
+            valid = ", ".join(AUGMENTATIONS)
+            raise ValueError(f"Unknown augmentation '{self.augmentation}'. Valid: {valid}.")
+        for name in ("jitter_brightness", "jitter_contrast", "jitter_saturation"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}.")
+        if not 0 <= self.jitter_hue <= 0.5:
+            raise ValueError(f"jitter_hue must be in [0, 0.5] (a fraction of a turn), got {self.jitter_hue}.")
+        if not 0 <= self.overlay_alpha <= 1:
+            raise ValueError(f"overlay_alpha must be in [0, 1], got {self.overlay_alpha}.")
+        if self.overlay_max_images < 1:
+            raise ValueError(f"overlay_max_images must be >= 1, got {self.overlay_max_images}.")
 
     @property
     def observation_delta_indices(self) -> list[int]:
@@ -70,9 +91,12 @@ class LfsConfig(PreTrainedConfig):
             raise ValueError("LfS policies need at least one image feature (observation.images.<camera>).")
         if self.image_key is None:
             return keys[0]
-        key = self.image_key if self.image_key.startswith("observation.") else f"observation.images.{self.image_key}"
+        key = self.image_key
+        if not key.startswith("observation."):
+            key = f"observation.images.{key}"
         if key not in keys:
-            raise ValueError(f"image_key '{self.image_key}' is not an input image; available: {', '.join(keys)}.")
+            available = ", ".join(keys)
+            raise ValueError(f"image_key '{self.image_key}' is not an input image; available: {available}.")
         return key
 
     def validate_features(self) -> None:
@@ -85,3 +109,15 @@ class LfsConfig(PreTrainedConfig):
 @dataclass
 class LfsAugConfig(LfsConfig):
     augmentation: str = "shift"
+
+
+@PreTrainedConfig.register_subclass("lfs_jitter")
+@dataclass
+class LfsJitterConfig(LfsConfig):
+    augmentation: str = "jitter"
+
+
+@PreTrainedConfig.register_subclass("lfs_overlay")
+@dataclass
+class LfsOverlayConfig(LfsConfig):
+    augmentation: str = "overlay"

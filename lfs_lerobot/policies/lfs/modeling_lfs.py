@@ -10,9 +10,20 @@ from lerobot.utils.constants import ACTION, OBS_STATE
 from torch import nn
 
 from lfs_lerobot.encoders.convnet import ConvNetEncoder
-from lfs_lerobot.policies.augment import center_crop, random_shift
+from lfs_lerobot.policies.augment import (
+    center_crop,
+    color_jitter,
+    overlay_images,
+    random_overlay,
+    random_shift,
+)
 from lfs_lerobot.policies.flare import flare_fuse
-from lfs_lerobot.policies.lfs.configuration_lfs import LfsAugConfig, LfsConfig
+from lfs_lerobot.policies.lfs.configuration_lfs import (
+    LfsAugConfig,
+    LfsConfig,
+    LfsJitterConfig,
+    LfsOverlayConfig,
+)
 
 
 def mlp_head(in_dim: int, hidden_dim: int, num_hidden_layers: int, out_dim: int) -> nn.Sequential:
@@ -34,7 +45,8 @@ class LfsPolicy(PreTrainedPolicy):
         self.camera_key = config.camera_key
         side = config.image_features[self.camera_key].shape[-1]
         self.crop_size = round(side * config.crop_fraction)
-        self.shift_pad = round(side * config.shift_pad_fraction) if config.augmentation == "shift" else 0
+        self.shift_pad = round(side * config.shift_pad_fraction) if config.augmentation != "none" else 0
+        self._overlays: torch.Tensor | None = None  # overlay bank on the batch's device, not saved
         self.encoder = ConvNetEncoder(self.crop_size, config.num_conv_layers, config.num_filters)
         state_dim = config.robot_state_feature.shape[0] if config.use_state else 0
         fused_dim = config.n_obs_steps * self.encoder.out_dim + state_dim
@@ -51,9 +63,25 @@ class LfsPolicy(PreTrainedPolicy):
 
     def augment(self, stack: torch.Tensor) -> torch.Tensor:
         """(B, T, C, H, W) -> the encoder's input frames; random only in training."""
-        if self.training:
-            stack = random_shift(stack, self.shift_pad)
-        return center_crop(stack, self.crop_size)
+        if not self.training:
+            return center_crop(stack, self.crop_size)
+        cfg = self.config
+        # Photometric ops after the crop: fewer pixels, and the overlay matches the encoder's input.
+        stack = center_crop(random_shift(stack, self.shift_pad), self.crop_size)
+        if cfg.augmentation == "jitter":
+            stack = color_jitter(stack, cfg.jitter_brightness, cfg.jitter_contrast, cfg.jitter_saturation,
+                                 cfg.jitter_hue)
+        elif cfg.augmentation == "overlay":
+            stack = random_overlay(stack, self.overlay_bank(stack.device), cfg.overlay_alpha)
+        return stack
+
+    def overlay_bank(self, device: torch.device) -> torch.Tensor:
+        """(N, 3, crop, crop) uint8 overlay images, loaded on first use and kept on `device`."""
+        if self._overlays is None or self._overlays.device != device:
+            bank = overlay_images(self.config.overlay_dir, self.crop_size, self.crop_size,
+                                  self.config.overlay_max_images)
+            self._overlays = bank.to(device)
+        return self._overlays
 
     def encode(self, stack: torch.Tensor) -> torch.Tensor:
         """(B, T, C, H, W) preprocessed frames -> (B, T, D) per-frame features."""
@@ -67,11 +95,15 @@ class LfsPolicy(PreTrainedPolicy):
             fused = torch.cat([fused, state[:, -1] if state.dim() == 3 else state], dim=1)
         return self.head(fused)
 
-    def forward(self, batch: dict, reduction: str = "mean") -> tuple[torch.Tensor, dict]:
+    def predict(self, batch: dict) -> torch.Tensor:
+        """Actions (B, A) from stacked frames (B, T, C, H, W), or one frame (B, C, H, W) repeated."""
         stack = batch[self.camera_key]
         if stack.dim() == 4:  # a single frame: repeat it (differences are zero)
             stack = stack[:, None].expand(-1, self.config.n_obs_steps, -1, -1, -1)
-        pred = self._act(self.encode(self.augment(stack)), batch)
+        return self._act(self.encode(self.augment(stack)), batch)
+
+    def forward(self, batch: dict, reduction: str = "mean") -> tuple[torch.Tensor, dict]:
+        pred = self.predict(batch)
         target = batch[ACTION]
         loss = ((pred - target) ** 2).mean(dim=-1)
         if reduction == "none":
@@ -96,3 +128,13 @@ class LfsPolicy(PreTrainedPolicy):
 class LfsAugPolicy(LfsPolicy):
     config_class = LfsAugConfig
     name = "lfs_aug"
+
+
+class LfsJitterPolicy(LfsPolicy):
+    config_class = LfsJitterConfig
+    name = "lfs_jitter"
+
+
+class LfsOverlayPolicy(LfsPolicy):
+    config_class = LfsOverlayConfig
+    name = "lfs_overlay"

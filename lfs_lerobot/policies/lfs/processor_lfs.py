@@ -16,3 +16,5 @@ def make_lfs_pre_post_processors(config: LfsConfig, dataset_stats=None):
 
 
 make_lfs_aug_pre_post_processors = make_lfs_pre_post_processors
+make_lfs_jitter_pre_post_processors = make_lfs_pre_post_processors
+make_lfs_overlay_pre_post_processors = make_lfs_pre_post_processors

@@ -1,0 +1,48 @@
+"""The `lerobot` command: preset-driven front end to LeRobot's own scripts.
+
+    lerobot collect dataset=dmc_reacher_easy episodes=100
+    lerobot train policy=lfs_aug dataset=dmc_reacher_easy seed=1
+    lerobot eval policy=runs/lfs_aug-dmc_reacher_easy-seed1 episodes=10
+    lerobot viz dataset=dmc_reacher_easy episode=0 save=ep0.rrd
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+from lfs_lerobot.cli.args import parse
+from lfs_lerobot.presets import PresetError
+
+SUBCOMMANDS = ("collect", "train", "eval", "viz")
+
+
+def _usage() -> str:
+    return (__doc__ or "").strip() + "\n\nsubcommands: " + ", ".join(SUBCOMMANDS) + \
+        "\n`lerobot <subcommand> --help` lists its keys and the presets."
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if not argv or argv[0] in ("-h", "--help"):
+        print(_usage())
+        return 0
+    name, rest = argv[0], argv[1:]
+    if name not in SUBCOMMANDS:
+        print(f"error: unknown subcommand '{name}'. Valid subcommands: {', '.join(SUBCOMMANDS)}.",
+              file=sys.stderr)
+        return 2
+    module = importlib.import_module(f"lfs_lerobot.cli.{name}")
+    if any(a in ("-h", "--help") for a in rest):
+        print(module.COMMAND.help())
+        return 0
+    try:
+        parsed = parse(module.COMMAND, rest)
+        return module.run(parsed.values, parsed.passthrough)
+    except PresetError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

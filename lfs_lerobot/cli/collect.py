@@ -1,0 +1,51 @@
+"""`lerobot collect dataset=<preset> episodes=N [workers=W] [root=DIR]`."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from lfs_lerobot.cli.args import Command, as_bool, as_int
+from lfs_lerobot.cli.resolve import default_root, env_settings
+from lfs_lerobot.presets import PresetError, load_preset
+
+COMMAND = Command(
+    name="collect",
+    summary="Roll out a dataset preset's privileged oracle and write a LeRobot v3.0 dataset "
+    "(resumable: run the same command again after an interruption).",
+    keys={
+        "dataset": "dataset preset",
+        "episodes": "number of episodes (default: the preset's)",
+        "workers": "parallel worker processes (default: all cores)",
+        "root": "dataset folder (default: $HF_LEROBOT_HOME/lfs/<preset>[-overrides])",
+        "seed": "seed of episode 0; episode i uses seed + i (default: the preset's)",
+        "image_size": "square frame side in pixels (default: the preset's)",
+        "episode_length": "policy steps per episode (default: the preset's)",
+        "keep_only_successful": "true/false: retry seeds until the oracle succeeds",
+    },
+    required=("dataset",),
+)
+
+
+def run(values: dict[str, str], passthrough: list[str]) -> int:
+    from lfs_lerobot.collect import CollectionPlan, collect
+
+    name = values["dataset"]
+    preset = load_preset("dataset", name)
+    options = preset.get("collect", {})
+    episodes = as_int(values, "episodes", options.get("episodes", 100))
+    if episodes < 1:
+        raise PresetError(f"episodes={episodes}: need at least 1 episode.")
+    plan = CollectionPlan(
+        preset=name,
+        env=env_settings(name, values),
+        oracle=preset["oracle"],
+        episodes=episodes,
+        seed=as_int(values, "seed", options.get("seed", 0)),
+        keep_only_successful=as_bool(values, "keep_only_successful",
+                                     options.get("keep_only_successful", False)),
+        root=Path(values["root"]) if "root" in values else default_root(name, values),
+        workers=as_int(values, "workers", os.cpu_count() or 1),
+    )
+    collect(plan)
+    return 0

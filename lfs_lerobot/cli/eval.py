@@ -1,0 +1,98 @@
+"""`lerobot eval policy=<run dir> [dataset=<preset>] episodes=N [viz=FILE.rrd]`."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import draccus
+
+from lfs_lerobot.cli.args import Command, as_int, flag_value
+from lfs_lerobot.cli.lerobot_script import run_script
+from lfs_lerobot.cli.resolve import resolve_dataset
+from lfs_lerobot.presets import PresetError
+
+COMMAND = Command(
+    name="eval",
+    summary="Evaluate a trained policy with `lerobot-eval` in the simulator its dataset was recorded in.",
+    keys={
+        "policy": "a run folder of `lerobot train`, or a pretrained_model folder",
+        "dataset": "dataset preset whose recorded env to use (default: the one the policy trained on)",
+        "root": "dataset folder (with dataset=)",
+        "image_size": "with dataset=: select the dataset collected at this frame size",
+        "episode_length": "with dataset=: select the dataset collected with this episode length",
+        "episodes": "evaluation episodes (default 10)",
+        "batch_size": "parallel envs (default: min(episodes, cores); 1 with viz=)",
+        "seed": "seed of the first evaluation episode (default 1000, LeRobot's)",
+        "output_dir": "where eval_info.json and videos go (default: <run>/eval_<episodes>ep)",
+        "device": "cpu, cuda or mps",
+        "viz": "write every evaluation episode to this Rerun .rrd file",
+    },
+    required=("policy",),
+    passthrough="lerobot-eval",
+)
+
+
+def pretrained_dir(policy: str) -> Path:
+    path = Path(policy)
+    for candidate in (path, path / "pretrained_model", path / "checkpoints" / "last" / "pretrained_model"):
+        if (candidate / "config.json").is_file():
+            return candidate
+    raise PresetError(f"policy={policy}: no trained policy there (looked for config.json in {path}, "
+                      f"{path}/pretrained_model and {path}/checkpoints/last/pretrained_model).")
+
+
+def run_folder(model_dir: Path) -> Path:
+    """<run>/checkpoints/<step>/pretrained_model -> <run>; any other folder -> its parent."""
+    parts = model_dir.resolve().parts
+    if "checkpoints" in parts:
+        return Path(*parts[: len(parts) - 1 - parts[::-1].index("checkpoints")])
+    return model_dir.resolve().parent
+
+
+def recorded_env(values: dict[str, str], model_dir: Path) -> dict:
+    if "dataset" in values:
+        return resolve_dataset(values).metadata["env"]
+    train_config = model_dir / "train_config.json"
+    env = json.loads(train_config.read_text()).get("env") if train_config.is_file() else None
+    if not env:
+        raise PresetError(f"{model_dir} does not say which env it was trained with; pass dataset=<preset>.")
+    from lerobot.envs.configs import EnvConfig
+
+    import lfs_lerobot.plugin  # noqa: F401  (registers our env types for decoding)
+
+    return draccus.decode(EnvConfig, env).recorded_settings()
+
+
+def lerobot_eval_args(values: dict[str, str]) -> list[str]:
+    model_dir = pretrained_dir(values["policy"])
+    episodes = as_int(values, "episodes", 10)
+    default_batch = 1 if "viz" in values else min(episodes, os.cpu_count() or 1)
+    batch_size = as_int(values, "batch_size", default_batch)
+    if "viz" in values and batch_size != 1:
+        raise PresetError("viz= records from one env; leave batch_size= unset (or 1) with viz=.")
+    output_dir = Path(values.get("output_dir", run_folder(model_dir) / f"eval_{episodes}ep"))
+    args = [f"--policy.path={model_dir}"]
+    args += [f"--env.{k}={flag_value(v)}" for k, v in recorded_env(values, model_dir).items()]
+    args += [f"--eval.n_episodes={episodes}", f"--eval.batch_size={batch_size}",
+             f"--seed={as_int(values, 'seed', 1000)}", f"--output_dir={output_dir}"]
+    if "device" in values:
+        args.append(f"--policy.device={values['device']}")
+    if "viz" in values:
+        args += [f"--env.rerun_path={Path(values['viz']).resolve()}", "--eval.use_async_envs=false"]
+    return args
+
+
+def run(values: dict[str, str], passthrough: list[str]) -> int:
+    args = lerobot_eval_args(values)
+    code = run_script("lerobot-eval", args + passthrough)
+    output_dir = next(a.split("=", 1)[1] for a in args if a.startswith("--output_dir="))
+    info_file = Path(output_dir) / "eval_info.json"
+    if code == 0 and info_file.is_file():
+        overall = json.loads(info_file.read_text())["overall"]
+        print(f"\nEvaluation over {overall['n_episodes']} episodes: mean return "
+              f"{overall['avg_sum_reward']:.1f}, success {overall['pc_success']:.0f}%  ({info_file})")
+        if "viz" in values:
+            print(f"Rerun recording: {values['viz']}  (open it with: rerun {values['viz']})")
+    return code

@@ -1,0 +1,24 @@
+"""Print and run one of LeRobot's own console scripts."""
+
+from __future__ import annotations
+
+import shlex
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from lfs_lerobot.presets import PresetError
+
+
+def script_path(name: str) -> str:
+    beside = Path(sys.executable).with_name(name)  # the venv's own scripts come first
+    found = str(beside) if beside.exists() else shutil.which(name)
+    if not found:
+        raise PresetError(f"LeRobot's `{name}` command was not found; install lerobot in this environment.")
+    return found
+
+
+def run_script(name: str, args: list[str]) -> int:
+    print(f"Equivalent LeRobot command:\n  {shlex.join([name, *args])}\n", flush=True)
+    return subprocess.run([script_path(name), *args]).returncode

@@ -1,0 +1,67 @@
+"""Where a dataset preset's data lives, and the env settings it was recorded with."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from lfs_lerobot.collect import read_metadata
+from lfs_lerobot.presets import PresetError, load_preset
+
+# Overrides that change the recorded observations, so they get their own dataset folder.
+ENV_OVERRIDES = ("image_size", "episode_length")
+
+
+def lerobot_home() -> Path:
+    from lerobot.utils.constants import HF_LEROBOT_HOME
+
+    return Path(HF_LEROBOT_HOME)
+
+
+def env_settings(name: str, values: dict[str, str]) -> dict[str, Any]:
+    """The preset's env settings with `image_size=` / `episode_length=` applied."""
+    env = load_preset("dataset", name)["env"]
+    for key in ENV_OVERRIDES:
+        if key in values:
+            try:
+                env[key] = int(values[key])
+            except ValueError:
+                raise PresetError(f"{key}={values[key]} is not an integer.") from None
+    return env
+
+
+def default_root(name: str, values: dict[str, str]) -> Path:
+    base = load_preset("dataset", name)["env"]
+    env = env_settings(name, values)
+    suffix = "".join(f"-{key}{env[key]}" for key in ENV_OVERRIDES if env[key] != base[key])
+    return lerobot_home() / "lfs" / f"{name}{suffix}"
+
+
+@dataclass
+class DatasetRef:
+    name: str
+    root: Path
+    metadata: dict[str, Any]
+
+    @property
+    def repo_id(self) -> str:
+        return f"lfs/{self.name}"
+
+
+def collect_command(name: str, values: dict[str, str]) -> str:
+    extra = "".join(f" {k}={values[k]}" for k in (*ENV_OVERRIDES, "root") if k in values)
+    return f"lerobot collect dataset={name}{extra}"
+
+
+def resolve_dataset(values: dict[str, str]) -> DatasetRef:
+    """An existing, complete dataset for `dataset=` (+ `root=`, `image_size=`, `episode_length=`)."""
+    name = values["dataset"]
+    load_preset("dataset", name)  # unknown presets fail here, listing the valid ones
+    root = Path(values["root"]) if "root" in values else default_root(name, values)
+    metadata = read_metadata(root)
+    if metadata is None:
+        raise PresetError(
+            f"No dataset for preset '{name}' at {root}. Make it with: `{collect_command(name, values)}`."
+        )
+    return DatasetRef(name, root, metadata)

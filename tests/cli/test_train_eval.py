@@ -1,0 +1,52 @@
+"""The whole path through LeRobot's own scripts: collect -> lerobot-train -> lerobot-eval."""
+
+import json
+import shlex
+
+import pytest
+
+from lfs_lerobot.cli import main
+from lfs_lerobot.cli.train import lerobot_train_args
+
+pytestmark = pytest.mark.slow
+
+
+def test_train_then_eval_round_trip(tmp_path, tiny_reacher_dataset, capsys):
+    root = str(tiny_reacher_dataset)
+    run_dir = tmp_path / "run"
+    code = main(["train", "policy=lfs_aug", "dataset=dmc_reacher_easy", f"root={root}", "steps=4",
+                 "batch_size=4", "num_workers=0", f"output_dir={run_dir}", "eval_episodes=1", "device=cpu"])
+    assert code == 0
+    printed = capsys.readouterr().out
+    assert "lerobot-train --policy.type=lfs_aug" in printed
+    model = run_dir / "checkpoints" / "last" / "pretrained_model"
+    config = json.loads((model / "config.json").read_text())
+    assert config["type"] == "lfs_aug" and config["augmentation"] == "shift"
+    train_config = json.loads((model / "train_config.json").read_text())
+    assert train_config["env"]["image_size"] == 32 and train_config["env"]["episode_length"] == 12
+    assert train_config["steps"] == 4
+
+    rrd = tmp_path / "rollout.rrd"
+    code = main(["eval", f"policy={run_dir}", "episodes=2", f"viz={rrd}", f"output_dir={tmp_path / 'eval'}",
+                 "device=cpu"])
+    assert code == 0
+    info = json.loads((tmp_path / "eval" / "eval_info.json").read_text())
+    assert info["overall"]["n_episodes"] == 2
+    assert rrd.is_file() and rrd.stat().st_size > 0
+
+
+def test_epochs_convert_to_steps_from_the_dataset_size(tiny_reacher_dataset, tmp_path):
+    args = lerobot_train_args({"policy": "lfs_aug", "dataset": "dmc_reacher_easy",
+                               "root": str(tiny_reacher_dataset), "epochs": "10", "batch_size": "5",
+                               "output_dir": str(tmp_path / "r")})
+    assert "--steps=48" in args  # ceil(10 epochs * 24 frames / 5)
+    assert "--env.image_size=32" in args and "--env.type=lfs_dmc" in args
+    assert "--dataset.root=" + str(tiny_reacher_dataset) in args
+    assert shlex.join(args)  # printable as one shell line
+
+
+def test_existing_output_dir_is_refused(tiny_reacher_dataset, tmp_path, capsys):
+    (tmp_path / "taken").mkdir()
+    code = main(["train", "policy=lfs", "dataset=dmc_reacher_easy", f"root={tiny_reacher_dataset}",
+                 f"output_dir={tmp_path / 'taken'}"])
+    assert code == 2 and "already exists" in capsys.readouterr().err

@@ -1,0 +1,120 @@
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from conftest import reacher_plan
+from lerobot.datasets import LeRobotDataset
+from lerobot.envs.factory import make_env as lerobot_make_env
+
+from lfs_lerobot.collect import (
+    _staging_dir,
+    collect,
+    make_env,
+    make_env_config,
+    read_metadata,
+    rollout,
+)
+from lfs_lerobot.oracles import make_oracle
+
+
+def load(root):
+    return LeRobotDataset("lfs/dmc_reacher_easy", root=root, video_backend="pyav")
+
+
+def test_dataset_has_the_features_metadata_and_episodes(tiny_reacher_dataset):
+    ds = load(tiny_reacher_dataset)
+    assert ds.meta.total_episodes == 2
+    assert ds.meta.total_frames == 24
+    assert ds.meta.fps == 25
+    assert ds.meta.info.codebase_version == "v3.0"
+    for key in ("observation.images.fixed", "action", "next.reward", "next.done", "next.success"):
+        assert key in ds.meta.features
+    item = ds[11]
+    assert item["observation.images.fixed"].shape == (3, 32, 32)
+    assert bool(item["next.done"]) and not bool(ds[10]["next.done"])
+    meta = read_metadata(tiny_reacher_dataset)
+    assert meta["oracle"]["kind"] == "reacher_jacobian"
+    assert [e["seed"] for e in meta["episodes"]] == [0, 1]
+    returns = [float(sum(ds[i]["next.reward"] for i in range(12 * e, 12 * e + 12))) for e in range(2)]
+    np.testing.assert_allclose(returns, [e["return"] for e in meta["episodes"]], rtol=1e-5)
+    assert meta["mean_return"] == pytest.approx(np.mean(returns), rel=1e-5)
+
+
+def test_collection_is_deterministic():
+    plan = reacher_plan(None)
+    env, oracle = make_env(make_env_config(plan.env)), make_oracle(plan.oracle)
+    first, second = rollout(env, oracle, seed=5), rollout(env, oracle, seed=5)
+    for key in first:
+        np.testing.assert_array_equal(first[key], second[key])
+
+
+def test_eval_env_renders_the_frames_the_dataset_recorded():
+    """LeRobot's make_env (what lerobot-eval uses) must see exactly the collection's frames."""
+    plan = reacher_plan(None)
+    env_cfg = make_env_config(plan.env)
+    episode = rollout(make_env(env_cfg), make_oracle(plan.oracle), seed=0)
+    vec = lerobot_make_env(env_cfg, n_envs=1)["lfs_dmc"][0]
+    obs, _ = vec.reset(seed=[0])
+    for t in range(4):
+        np.testing.assert_array_equal(obs["pixels"]["fixed"][0], episode["frames/fixed"][t])
+        obs, *_ = vec.step(episode["action"][t : t + 1])
+    vec.close()
+
+
+def test_dataset_video_frames_are_close_to_the_rendered_frames(tiny_reacher_dataset):
+    plan = reacher_plan(None)
+    episode = rollout(make_env(make_env_config(plan.env)), make_oracle(plan.oracle), seed=0)
+    decoded = torch.stack([load(tiny_reacher_dataset)[t]["observation.images.fixed"] for t in range(12)])
+    rendered = torch.from_numpy(episode["frames/fixed"]).permute(0, 3, 1, 2).float() / 255
+    mse = float(((decoded - rendered) ** 2).mean())
+    assert 10 * np.log10(1 / mse) > 25  # PSNR in dB: lossy video, same images
+
+
+def test_kill_minus_nine_then_resume_gives_exactly_n_episodes(tmp_path, tiny_reacher_dataset):
+    root = tmp_path / "killed"
+    tests_dir = str(Path(__file__).parent)
+    script = (f"import sys, pathlib; sys.path.insert(0, {tests_dir!r}); from conftest import reacher_plan; "
+              "from lfs_lerobot.collect import collect; "
+              f"collect(reacher_plan(pathlib.Path({str(root)!r}), episodes=6, episode_length=40))")
+    proc = subprocess.Popen([sys.executable, "-c", script])
+    staging = _staging_dir(root)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(staging.glob("episode_*[0-9].npz"))) < 2:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    staged_before = len(list(staging.glob("episode_*[0-9].npz")))
+    assert 2 <= staged_before < 6, "the kill should land mid-collection"
+    assert not root.exists()
+
+    collect(reacher_plan(root, episodes=6, episode_length=40))
+    ds = load(root)
+    assert ds.meta.total_episodes == 6
+    assert ds.meta.total_frames == 6 * 40
+    assert [e["seed"] for e in read_metadata(root)["episodes"]] == list(range(6))
+    assert not staging.exists()
+    # The resumed dataset equals an uninterrupted collection's actions, episode by episode.
+    plan = reacher_plan(None, episode_length=40)
+    env, oracle = make_env(make_env_config(plan.env)), make_oracle(plan.oracle)
+    actions = torch.stack([ds[i]["action"] for i in range(len(ds))]).numpy()
+    expected = np.concatenate([rollout(env, oracle, seed=s)["action"] for s in range(6)])
+    np.testing.assert_allclose(actions, expected, atol=1e-6)
+
+
+def test_existing_dataset_with_other_settings_is_an_error(tiny_reacher_dataset):
+    plan = reacher_plan(tiny_reacher_dataset, episodes=3)
+    with pytest.raises(ValueError, match="other settings"):
+        collect(plan)
+    assert load(tiny_reacher_dataset).meta.total_episodes == 2  # untouched
+
+
+def test_same_settings_is_a_no_op(tiny_reacher_dataset):
+    before = json.loads((tiny_reacher_dataset / "meta/lfs_lerobot.json").read_text())
+    collect(reacher_plan(tiny_reacher_dataset))
+    assert json.loads((tiny_reacher_dataset / "meta/lfs_lerobot.json").read_text()) == before

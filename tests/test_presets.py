@@ -1,0 +1,33 @@
+import pytest
+
+from lfs_lerobot.presets import PresetError, load_preset, preset_dir, preset_names
+
+
+@pytest.mark.parametrize("kind", ["dataset", "policy"])
+def test_every_preset_loads_as_a_mapping(kind):
+    names = preset_names(kind)
+    assert names, f"no {kind} presets found in {preset_dir(kind)}"
+    for name in names:
+        assert isinstance(load_preset(kind, name), dict)
+
+
+def test_unknown_preset_lists_the_valid_ones():
+    with pytest.raises(PresetError) as error:
+        load_preset("dataset", "no_such_task")
+    assert "no_such_task" in str(error.value)
+    assert "dmc_reacher_easy" in str(error.value)
+
+
+def test_load_preset_returns_a_copy():
+    first = load_preset("dataset", "dmc_reacher_easy")
+    first["env"]["image_size"] = 1
+    assert load_preset("dataset", "dmc_reacher_easy")["env"]["image_size"] == 256
+
+
+def test_policy_presets_name_a_registered_type():
+    from lerobot.configs.policies import PreTrainedConfig
+
+    import lerobot_policy_lfs  # noqa: F401
+
+    for name in preset_names("policy"):
+        assert load_preset("policy", name)["policy"]["type"] in PreTrainedConfig.get_known_choices()
