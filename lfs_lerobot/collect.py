@@ -178,7 +178,11 @@ def _action_names(env: gym.Env) -> list[str]:
 
 
 def _build_dataset(plan: CollectionPlan, summaries: list[dict[str, Any]], oracle_info: dict) -> None:
+    import datasets
     from lerobot.datasets import LeRobotDataset
+
+    datasets.disable_progress_bars()  # our own bar below counts the episodes
+    os.environ.setdefault("SVT_LOG", "1")  # the AV1 encoder's per-episode banner: errors only
 
     env_cfg = make_env_config(plan.env)
     probe = make_env(env_cfg)

@@ -87,9 +87,9 @@ class DmcEnv(gym.Env):
         return self._env.physics
 
     def render_cameras(self) -> dict[str, np.ndarray]:
-        return {
-            cam: self.physics.render(self.image_size, self.image_size, camera_id=cam) for cam in self.cameras
-        }
+        # dm_control returns a flipped view; hand out plain arrays.
+        size = self.image_size
+        return {cam: np.ascontiguousarray(self.physics.render(size, size, camera_id=cam)) for cam in self.cameras}
 
     def _observation(self) -> dict:
         self._last_obs = {"pixels": self.render_cameras()}

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Set up a fresh machine: system libraries (if missing), a Python >= 3.12 venv in .venv, the project.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+VENV=${VENV:-.venv}
+
+python_ok() { "$1" -c 'import sys; sys.exit(sys.version_info < (3, 12))' 2>/dev/null; }
+
+find_python() {
+  local candidates=("${PYTHON:-}" python3.13 python3.12 python3)
+  if command -v pyenv >/dev/null 2>&1; then
+    candidates+=("$(pyenv root)"/versions/3.1[2-9]*/bin/python)
+  fi
+  candidates+=("$HOME"/.pyenv/versions/3.1[2-9]*/bin/python /usr/local/bin/python3.1[2-9] /usr/bin/python3.1[2-9])
+  for py in "${candidates[@]}"; do
+    [ -n "$py" ] && command -v "$py" >/dev/null 2>&1 && python_ok "$py" && { command -v "$py"; return; }
+  done
+  echo "error: no Python >= 3.12 found (LeRobot 0.6 needs it). Install one (e.g. 'pyenv install 3.12')" \
+       "or point PYTHON=/path/to/python3.12 at it." >&2
+  exit 1
+}
+
+# FFmpeg's shared libraries let torchcodec decode the datasets' videos (pyav is the slower fallback);
+# EGL/GL libraries let MuJoCo render headless.
+need_apt=()
+ldconfig -p | grep -q 'libavutil.so' || need_apt+=(ffmpeg)
+ldconfig -p | grep -q 'libEGL.so.1' || need_apt+=(libegl1 libgl1 libgles2)
+if [ ${#need_apt[@]} -gt 0 ]; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+    echo "Installing system packages: ${need_apt[*]}"
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_apt[@]}" >/dev/null
+  else
+    echo "warning: missing system packages: ${need_apt[*]} (install them with your package manager)" >&2
+  fi
+fi
+
+if [ ! -x "$VENV/bin/python" ] || ! python_ok "$VENV/bin/python"; then
+  PY=$(find_python)
+  echo "Creating $VENV with $PY ($("$PY" --version))"
+  rm -rf "$VENV"
+  "$PY" -m venv "$VENV"
+fi
+"$VENV/bin/python" -m pip install -q --upgrade pip
+"$VENV/bin/python" -m pip install -q -e ".[dev]"
+echo "Environment ready: $VENV ($("$VENV/bin/python" --version))"
