@@ -10,16 +10,9 @@ import pytest
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 
-from lfs_lerobot.collect import CollectionPlan, collect  # noqa: E402
-from lfs_lerobot.presets import load_preset  # noqa: E402
+from support import reacher_plan  # noqa: E402
 
-TINY_ENV = {"image_size": 32, "episode_length": 12}
-
-
-def reacher_plan(root: Path, episodes: int = 2, workers: int = 1, **env) -> CollectionPlan:
-    preset = load_preset("dataset", "dmc_reacher_easy")
-    return CollectionPlan(preset="dmc_reacher_easy", env={**preset["env"], **TINY_ENV, **env},
-                          oracle=preset["oracle"], episodes=episodes, root=root, workers=workers)
+from lfs_lerobot.collect import collect  # noqa: E402
 
 
 @pytest.fixture(scope="session")

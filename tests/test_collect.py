@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from conftest import reacher_plan
 from lerobot.datasets import LeRobotDataset
 from lerobot.envs.factory import make_env as lerobot_make_env
+from support import reacher_plan
 
 from lfs_lerobot.collect import (
     _staging_dir,
@@ -79,7 +79,7 @@ def test_dataset_video_frames_are_close_to_the_rendered_frames(tiny_reacher_data
 def test_kill_minus_nine_then_resume_gives_exactly_n_episodes(tmp_path, tiny_reacher_dataset):
     root = tmp_path / "killed"
     tests_dir = str(Path(__file__).parent)
-    script = (f"import sys, pathlib; sys.path.insert(0, {tests_dir!r}); from conftest import reacher_plan; "
+    script = (f"import sys, pathlib; sys.path.insert(0, {tests_dir!r}); from support import reacher_plan; "
               "from lfs_lerobot.collect import collect; "
               f"collect(reacher_plan(pathlib.Path({str(root)!r}), episodes=6, episode_length=40))")
     proc = subprocess.Popen([sys.executable, "-c", script])

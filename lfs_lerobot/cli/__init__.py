@@ -12,6 +12,7 @@ import importlib
 import sys
 
 from lfs_lerobot.cli.args import parse
+from lfs_lerobot.plugin import register_all
 from lfs_lerobot.presets import PresetError
 
 SUBCOMMANDS = ("collect", "train", "eval", "viz")
@@ -38,6 +39,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     try:
         parsed = parse(module.COMMAND, rest)
+        register_all()  # our LeRobot types, for the subcommands that build configs in-process
         return module.run(parsed.values, parsed.passthrough)
     except PresetError as error:
         print(f"error: {error}", file=sys.stderr)

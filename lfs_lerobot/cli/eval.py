@@ -60,8 +60,6 @@ def recorded_env(values: dict[str, str], model_dir: Path) -> dict:
         raise PresetError(f"{model_dir} does not say which env it was trained with; pass dataset=<preset>.")
     from lerobot.envs.configs import EnvConfig
 
-    import lfs_lerobot.plugin  # noqa: F401  (registers our env types for decoding)
-
     return draccus.decode(EnvConfig, env).recorded_settings()
 
 

@@ -89,7 +89,8 @@ class DmcEnv(gym.Env):
     def render_cameras(self) -> dict[str, np.ndarray]:
         # dm_control returns a flipped view; hand out plain arrays.
         size = self.image_size
-        return {cam: np.ascontiguousarray(self.physics.render(size, size, camera_id=cam)) for cam in self.cameras}
+        render = self.physics.render
+        return {cam: np.ascontiguousarray(render(size, size, camera_id=cam)) for cam in self.cameras}
 
     def _observation(self) -> dict:
         self._last_obs = {"pixels": self.render_cameras()}
