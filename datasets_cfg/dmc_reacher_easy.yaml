@@ -16,4 +16,6 @@ collect:
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)
   keep_only_successful: false
 eval:
-  episodes: 10            # the paper's DMC protocol
+  episodes: 10            # the paper's DMC protocol, on fixed seeds 1000..1009
+  metric: return          # DMControl: return (Adroit: success)
+  max_return: 1000        # normalized return = return / 1000

@@ -178,10 +178,12 @@ def _action_names(env: gym.Env) -> list[str]:
 
 
 def _build_dataset(plan: CollectionPlan, summaries: list[dict[str, Any]], oracle_info: dict) -> None:
+    import av
     import datasets
     from lerobot.datasets import LeRobotDataset
 
     datasets.disable_progress_bars()  # our own bar below counts the episodes
+    av.logging.set_level(av.logging.ERROR)
     os.environ.setdefault("SVT_LOG", "1")  # the AV1 encoder's per-episode banner: errors only
 
     env_cfg = make_env_config(plan.env)

@@ -1,4 +1,4 @@
-"""Preset files: plain YAML data in `datasets_cfg/`, `policies/` and `robot_cfg/`.
+"""Preset files: plain YAML data in `datasets_cfg/`, `policies/`, `robot_cfg/` and `studies/`.
 
 In a source checkout they are read from the repository's top-level folders; an installed wheel
 carries the same files as `lfs_lerobot/_presets/<folder>/`.
@@ -12,7 +12,7 @@ from typing import Any
 
 import yaml
 
-PRESET_KINDS = {"dataset": "datasets_cfg", "policy": "policies", "robot": "robot_cfg"}
+PRESET_KINDS = {"dataset": "datasets_cfg", "policy": "policies", "robot": "robot_cfg", "study": "studies"}
 
 _PACKAGE_DIR = Path(__file__).resolve().parent
 

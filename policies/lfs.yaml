@@ -13,4 +13,6 @@ policy:
 train:
   batch_size: 256
   epochs: 100
+  protocol: paper
+  eval_every_epochs: 2
   num_workers: 2

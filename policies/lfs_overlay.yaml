@@ -17,4 +17,6 @@ policy:                   # fields of LfsOverlayConfig (--policy.<key>)
 train:                    # LeRobot TrainPipelineConfig fields, plus `epochs`
   batch_size: 256
   epochs: 100             # converted to LeRobot steps from the dataset size and batch size
+  protocol: paper         # evaluate every 2 epochs with lerobot-eval, report the mean of the 3 best
+  eval_every_epochs: 2
   num_workers: 2

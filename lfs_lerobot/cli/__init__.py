@@ -4,6 +4,7 @@
     lerobot train policy=lfs_aug dataset=dmc_reacher_easy seed=1
     lerobot eval policy=runs/lfs_aug-dmc_reacher_easy-seed1 episodes=10
     lerobot viz dataset=dmc_reacher_easy episode=0 save=ep0.rrd
+    lerobot study study=reacher_cpu
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from lfs_lerobot.cli.args import parse
 from lfs_lerobot.plugin import register_all
 from lfs_lerobot.presets import PresetError
 
-SUBCOMMANDS = ("collect", "train", "eval", "viz")
+SUBCOMMANDS = ("collect", "train", "eval", "viz", "study")
 
 
 def _usage() -> str:

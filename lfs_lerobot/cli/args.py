@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from lfs_lerobot.presets import PresetError, preset_names
+from lfs_lerobot.presets import PRESET_KINDS, PresetError, preset_names
 
 
 @dataclass
@@ -22,7 +22,7 @@ class Command:
         lines += [f"  {k.ljust(width)}  {v}" + ("  (required)" if k in self.required else "")
                   for k, v in self.keys.items()]
         lines += ["", "presets:"]
-        for kind in ("dataset", "policy", "robot"):
+        for kind in PRESET_KINDS:
             lines.append(f"  {kind}: {', '.join(preset_names(kind)) or '(none yet)'}")
         if self.passthrough:
             lines += ["", f"Any --dotted.flag=value argument is passed unchanged to `{self.passthrough}`."]

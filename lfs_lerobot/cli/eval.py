@@ -9,8 +9,8 @@ from pathlib import Path
 import draccus
 
 from lfs_lerobot.cli.args import Command, as_int, flag_value
-from lfs_lerobot.cli.lerobot_script import run_script
 from lfs_lerobot.cli.resolve import resolve_dataset
+from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.presets import PresetError
 
 COMMAND = Command(

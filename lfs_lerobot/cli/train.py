@@ -7,14 +7,15 @@ import os
 from pathlib import Path
 
 from lfs_lerobot.cli.args import Command, as_int, flag_value
-from lfs_lerobot.cli.lerobot_script import run_script
 from lfs_lerobot.cli.resolve import DatasetRef, resolve_dataset
+from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.presets import PresetError, load_preset
 
 COMMAND = Command(
     name="train",
     summary="Train a policy preset on a dataset preset with `lerobot-train`, evaluating it in the "
-    "simulator the dataset was recorded in.",
+    "simulator the dataset was recorded in. protocol=paper (the presets' default) evaluates every "
+    "eval_every_epochs epochs with `lerobot-eval` and reports the mean of the 3 best evaluations.",
     keys={
         "policy": "policy preset",
         "dataset": "dataset preset",
@@ -30,12 +31,15 @@ COMMAND = Command(
         "lr": "learning rate (default: the preset's)",
         "camera": "camera to train on (default: the dataset's first)",
         "device": "cpu, cuda or mps (default: LeRobot's choice)",
-        "eval_episodes": "evaluation episodes at the end (default: the dataset preset's)",
+        "protocol": "paper (evaluate every eval_every_epochs, top-3 mean) or final (one evaluation)",
+        "eval_every_epochs": "with protocol=paper (default: the preset's)",
+        "eval_episodes": "episodes per evaluation (default: the dataset preset's)",
     },
     required=("policy", "dataset"),
     passthrough="lerobot-train",
 )
 
+PROTOCOLS = ("paper", "final")
 # key=value -> --policy.<field>
 POLICY_KEYS = {"lr": "lr", "camera": "image_key", "device": "device"}
 
@@ -45,42 +49,72 @@ def env_flags(dataset: DatasetRef) -> list[str]:
     return [f"--env.{key}={flag_value(value)}" for key, value in dataset.metadata["env"].items()]
 
 
-def eval_flags(dataset: DatasetRef, episodes: int) -> list[str]:
+def eval_flags(episodes: int) -> list[str]:
     return [f"--eval.n_episodes={episodes}", f"--eval.batch_size={min(episodes, os.cpu_count() or 1)}"]
 
 
-def default_eval_episodes(dataset: DatasetRef) -> int:
-    return load_preset("dataset", dataset.name).get("eval", {}).get("episodes", 10)
+class TrainPlan:
+    """Everything `lerobot train` resolves from presets, overrides and the dataset."""
+
+    def __init__(self, values: dict[str, str]):
+        preset = load_preset("policy", values["policy"])
+        self.dataset = resolve_dataset(values)
+        self.eval_preset = load_preset("dataset", self.dataset.name).get("eval", {})
+        self.train = {**preset.get("train", {})}
+        for key in ("batch_size", "num_workers", "epochs", "eval_every_epochs"):
+            self.train[key] = as_int(values, key, self.train.get(key))
+        self.protocol = values.get("protocol", self.train.pop("protocol", "final"))
+        if self.protocol not in PROTOCOLS:
+            raise PresetError(f"protocol={self.protocol}: valid protocols are {', '.join(PROTOCOLS)}.")
+        frames = sum(e["length"] for e in self.dataset.metadata["episodes"])
+        self.steps_per_epoch = frames / self.train["batch_size"]
+        epochs, every = self.train.pop("epochs"), self.train.pop("eval_every_epochs", None) or 2
+        self.steps = as_int(values, "steps") or math.ceil(epochs * self.steps_per_epoch)
+        paper = self.protocol == "paper"
+        self.eval_every = max(1, round(every * self.steps_per_epoch)) if paper else self.steps
+        self.eval_episodes = as_int(values, "eval_episodes", self.eval_preset.get("episodes", 10))
+        self.seed = as_int(values, "seed", 1000)
+        self.output_dir = Path(values.get("output_dir", f"runs/{values['policy']}-{self.dataset.name}"
+                                                        f"-seed{self.seed}"))
+        if self.output_dir.exists():
+            raise PresetError(f"output_dir {self.output_dir} already exists; pass output_dir=<new folder> "
+                              "(or --resume=true to continue that run).")
+        self.policy = dict(preset["policy"])
+        self.values = values
+
+    def lerobot_train_args(self) -> list[str]:
+        policy = dict(self.policy)
+        args = [f"--policy.type={policy.pop('type')}"]
+        args += [f"--policy.{k}={flag_value(v)}" for k, v in policy.items()]
+        args += [f"--policy.{POLICY_KEYS[k]}={self.values[k]}" for k in POLICY_KEYS if k in self.values]
+        args += ["--policy.push_to_hub=false", f"--dataset.repo_id={self.dataset.repo_id}",
+                 f"--dataset.root={self.dataset.root}"]
+        args += env_flags(self.dataset) + eval_flags(self.eval_episodes)
+        args += [f"--{k}={flag_value(v)}" for k, v in self.train.items()]
+        # protocol=paper evaluates the saved checkpoints afterwards; final evaluates in the loop.
+        in_loop_eval = self.steps if self.protocol == "final" else 0
+        args += [f"--steps={self.steps}", f"--seed={self.seed}", f"--output_dir={self.output_dir}",
+                 f"--env_eval_freq={in_loop_eval}", f"--save_freq={self.eval_every}",
+                 f"--log_freq={max(1, min(200, self.steps // 10))}", "--wandb.enable=false"]
+        return args
+
+    def lerobot_eval_args(self) -> list[str]:
+        """Fixed evaluation seeds (LeRobot's 1000 + i) at every evaluation point."""
+        args = env_flags(self.dataset) + eval_flags(self.eval_episodes) + ["--seed=1000"]
+        return args + ([f"--policy.device={self.values['device']}"] if "device" in self.values else [])
 
 
 def lerobot_train_args(values: dict[str, str]) -> list[str]:
-    preset = load_preset("policy", values["policy"])
-    dataset = resolve_dataset(values)
-    train = {**preset.get("train", {})}
-    for key in ("batch_size", "num_workers", "epochs"):
-        train[key] = as_int(values, key, train.get(key))
-    frames = sum(e["length"] for e in dataset.metadata["episodes"])
-    steps = as_int(values, "steps") or math.ceil(train.pop("epochs") * frames / train["batch_size"])
-    train.pop("epochs", None)
-    seed = as_int(values, "seed", 1000)
-    output_dir = Path(values.get("output_dir", f"runs/{values['policy']}-{dataset.name}-seed{seed}"))
-    if output_dir.exists():
-        raise PresetError(f"output_dir {output_dir} already exists; pass output_dir=<new folder> "
-                          "(or --resume=true to continue that run).")
-    policy = dict(preset["policy"])
-    args = [f"--policy.type={policy.pop('type')}"]
-    args += [f"--policy.{k}={flag_value(v)}" for k, v in policy.items()]
-    args += [f"--policy.{POLICY_KEYS[k]}={values[k]}" for k in POLICY_KEYS if k in values]
-    args += ["--policy.push_to_hub=false", f"--dataset.repo_id={dataset.repo_id}",
-             f"--dataset.root={dataset.root}"]
-    args += env_flags(dataset)
-    args += eval_flags(dataset, as_int(values, "eval_episodes", default_eval_episodes(dataset)))
-    args += [f"--{k}={flag_value(v)}" for k, v in train.items()]
-    log_freq = max(1, min(200, steps // 10))
-    args += [f"--steps={steps}", f"--seed={seed}", f"--output_dir={output_dir}", f"--env_eval_freq={steps}",
-             f"--save_freq={steps}", f"--log_freq={log_freq}", "--wandb.enable=false"]
-    return args
+    return TrainPlan(values).lerobot_train_args()
 
 
 def run(values: dict[str, str], passthrough: list[str]) -> int:
-    return run_script("lerobot-train", lerobot_train_args(values) + passthrough)
+    plan = TrainPlan(values)
+    code = run_script("lerobot-train", plan.lerobot_train_args() + passthrough)
+    if code != 0 or plan.protocol != "paper":
+        return code
+    from lfs_lerobot.protocol import run_protocol
+
+    metric, max_return = plan.eval_preset.get("metric", "return"), plan.eval_preset.get("max_return")
+    run_protocol(plan.output_dir, plan.lerobot_eval_args(), plan.steps_per_epoch, metric, max_return)
+    return 0

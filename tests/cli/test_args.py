@@ -17,7 +17,7 @@ def test_help_lists_keys_and_presets(capsys):
         assert text in out
 
 
-@pytest.mark.parametrize("sub", ["collect", "train", "eval", "viz"])
+@pytest.mark.parametrize("sub", ["collect", "train", "eval", "viz", "study"])
 def test_every_subcommand_has_help(capsys, sub):
     code, out, _ = run(capsys, sub, "--help")
     assert code == 0 and "keys:" in out
@@ -37,7 +37,7 @@ def test_unknown_preset_lists_the_valid_presets(capsys):
 
 def test_unknown_subcommand(capsys):
     code, _, err = run(capsys, "fly")
-    assert code == 2 and "collect, train, eval, viz" in err
+    assert code == 2 and "collect, train, eval, viz, study" in err
 
 
 def test_missing_dataset_names_the_collect_command(capsys, tmp_path):

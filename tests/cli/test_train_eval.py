@@ -15,7 +15,8 @@ def test_train_then_eval_round_trip(tmp_path, tiny_reacher_dataset, capsys):
     root = str(tiny_reacher_dataset)
     run_dir = tmp_path / "run"
     code = main(["train", "policy=lfs_aug", "dataset=dmc_reacher_easy", f"root={root}", "steps=4",
-                 "batch_size=4", "num_workers=0", f"output_dir={run_dir}", "eval_episodes=1", "device=cpu"])
+                 "batch_size=4", "num_workers=0", f"output_dir={run_dir}", "eval_episodes=1", "device=cpu",
+                 "protocol=final"])
     assert code == 0
     printed = capsys.readouterr().out
     assert "lerobot-train --policy.type=lfs_aug" in printed
@@ -50,3 +51,23 @@ def test_existing_output_dir_is_refused(tiny_reacher_dataset, tmp_path, capsys):
     code = main(["train", "policy=lfs", "dataset=dmc_reacher_easy", f"root={tiny_reacher_dataset}",
                  f"output_dir={tmp_path / 'taken'}"])
     assert code == 2 and "already exists" in capsys.readouterr().err
+
+
+def test_paper_protocol_evaluates_every_checkpoint_and_reports_the_top3_mean(tmp_path, tiny_reacher_dataset):
+    run_dir = tmp_path / "run"
+    # 24 frames / batch 4 = 6 steps per epoch: 2 epochs, an evaluation after each.
+    code = main(["train", "policy=lfs", "dataset=dmc_reacher_easy", f"root={tiny_reacher_dataset}",
+                 "epochs=2",
+                 "eval_every_epochs=1", "batch_size=4", "num_workers=0", f"output_dir={run_dir}",
+                 "eval_episodes=2", "device=cpu", "protocol=paper"])
+    assert code == 0
+    report = json.loads((run_dir / "protocol.json").read_text())
+    assert [e["step"] for e in report["evaluations"]] == [6, 12]
+    assert [e["epoch"] for e in report["evaluations"]] == [1.0, 2.0]
+    for evaluation, step in zip(report["evaluations"], (6, 12), strict=True):
+        info = json.loads((run_dir / "protocol" / f"step_{step:06d}" / "eval_info.json").read_text())
+        assert evaluation["return"] == info["overall"]["avg_sum_reward"]
+        assert evaluation["episodes"] == 2
+    returns = [e["return"] for e in report["evaluations"]]
+    assert report["top_k_mean"] == pytest.approx(sum(returns) / 2)
+    assert report["normalized_top_k_mean"] == pytest.approx(report["top_k_mean"] / 1000)
