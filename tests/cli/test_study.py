@@ -1,0 +1,37 @@
+"""`lerobot study`: policies x seeds through the real collect/train/eval path, tabulated."""
+
+import json
+
+import pytest
+
+from lfs_lerobot.cli import main, study
+from lfs_lerobot.presets import load_preset
+
+pytestmark = pytest.mark.slow
+
+TINY_STUDY = {
+    "description": "tiny study", "dataset": "dmc_reacher_easy",
+    "collect": {"episodes": 2, "image_size": 32, "episode_length": 12},
+    "train": {"epochs": 1, "eval_every_epochs": 1, "eval_episodes": 1, "batch_size": 8, "num_workers": 0},
+    "policies": ["lfs", "lfs_aug"], "seeds": [1, 2],
+}
+
+
+def test_study_trains_every_policy_and_seed_and_tabulates(tmp_path, monkeypatch, capsys):
+    def presets(kind, name):
+        return TINY_STUDY if kind == "study" else load_preset(kind, name)
+
+    monkeypatch.setattr(study, "load_preset", presets)
+    out = tmp_path / "study"
+    args = ["study", "study=tiny", f"output_dir={out}", f"root={tmp_path / 'data'}", "device=cpu"]
+    assert main(args) == 0
+    results = json.loads((out / "study.json").read_text())["results"]
+    assert sorted(results) == ["lfs", "lfs_aug"] and all(len(runs) == 2 for runs in results.values())
+    markdown = (out / "study.md").read_text()
+    assert "| lfs_aug |" in markdown and "seed 2" in markdown
+    # A second run reuses the finished runs (no training: the run folders are untouched).
+    stamp = (out / "lfs-seed1" / "protocol.json").stat().st_mtime_ns
+    capsys.readouterr()
+    assert main(args) == 0
+    assert (out / "lfs-seed1" / "protocol.json").stat().st_mtime_ns == stamp
+    assert "lerobot-train" not in capsys.readouterr().out
