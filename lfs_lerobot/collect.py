@@ -67,11 +67,13 @@ def rollout(env: gym.Env, oracle, seed: int) -> dict[str, np.ndarray]:
     obs, _ = env.reset(seed=seed)
     oracle.reset(sim)
     frames = {cam: [] for cam in obs["pixels"]}
-    actions, rewards, successes = [], [], []
+    states, actions, rewards, successes = [], [], [], []
     done = False
     while not done:
         for cam, img in obs["pixels"].items():
             frames[cam].append(img)
+        if "agent_pos" in obs:
+            states.append(obs["agent_pos"])
         action = oracle.act(sim)
         obs, reward, terminated, truncated, info = env.step(action)
         actions.append(action)
@@ -79,6 +81,8 @@ def rollout(env: gym.Env, oracle, seed: int) -> dict[str, np.ndarray]:
         successes.append(bool(info.get("is_success", False)))
         done = terminated or truncated
     episode = {f"frames/{cam}": np.stack(f) for cam, f in frames.items()}
+    if states:
+        episode["state"] = np.asarray(states, np.float32)
     episode.update(
         action=np.asarray(actions, np.float32),
         reward=np.asarray(rewards, np.float32),
@@ -159,10 +163,14 @@ def _prepare_staging(plan: CollectionPlan) -> None:
 # ----------------------------------------------------------------------------- dataset
 
 
-def dataset_features(env_cfg: LfsEnvConfig, action_names: list[str]) -> dict[str, dict]:
+def dataset_features(env_cfg: LfsEnvConfig, action_names: list[str],
+                     state_names: list[str] | None = None) -> dict[str, dict]:
     image = {"dtype": "video", "shape": (env_cfg.image_size, env_cfg.image_size, 3),
              "names": ["height", "width", "channels"]}
     features = {f"observation.images.{cam}": dict(image) for cam in env_cfg.cameras}
+    if state_names:  # the env's `agent_pos`, which lerobot-eval feeds the policy as observation.state
+        features["observation.state"] = {"dtype": "float32", "shape": (len(state_names),),
+                                         "names": state_names}
     features["action"] = {"dtype": "float32", "shape": (len(action_names),), "names": action_names}
     for key, dtype in (("next.reward", "float32"), ("next.done", "bool"), ("next.success", "bool")):
         features[key] = {"dtype": dtype, "shape": (1,), "names": None}
@@ -174,7 +182,17 @@ def _action_names(env: gym.Env) -> list[str]:
     if hasattr(sim, "physics"):
         model = sim.physics.model
         return [model.id2name(i, "actuator") for i in range(model.nu)]
+    if hasattr(sim, "model"):  # gymnasium MuJoCo envs hold a raw mujoco.MjModel
+        return [sim.model.actuator(i).name for i in range(sim.model.nu)]
     return [f"a{i}" for i in range(env.action_space.shape[0])]
+
+
+def _state_names(env: gym.Env) -> list[str] | None:
+    spaces = env.observation_space
+    space = spaces.get("agent_pos") if isinstance(spaces, gym.spaces.Dict) else None
+    if space is None:
+        return None
+    return list(getattr(env.unwrapped, "state_names", None) or [f"s{i}" for i in range(space.shape[0])])
 
 
 def _build_dataset(plan: CollectionPlan, summaries: list[dict[str, Any]], oracle_info: dict) -> None:
@@ -188,13 +206,14 @@ def _build_dataset(plan: CollectionPlan, summaries: list[dict[str, Any]], oracle
 
     env_cfg = make_env_config(plan.env)
     probe = make_env(env_cfg)
-    action_names = _action_names(probe)
+    action_names, state_names = _action_names(probe), _state_names(probe)
     task = probe.unwrapped.task_description
     probe.close()
     building = plan.root.with_name(plan.root.name + ".building")
     shutil.rmtree(building, ignore_errors=True)
     dataset = LeRobotDataset.create(
-        repo_id=f"lfs/{plan.preset}", fps=env_cfg.fps, features=dataset_features(env_cfg, action_names),
+        repo_id=f"lfs/{plan.preset}", fps=env_cfg.fps,
+        features=dataset_features(env_cfg, action_names, state_names),
         root=building, robot_type=f"{env_cfg.type}_{env_cfg.task}", use_videos=True,
         image_writer_threads=4,
     )
@@ -204,6 +223,8 @@ def _build_dataset(plan: CollectionPlan, summaries: list[dict[str, Any]], oracle
             n = len(episode["action"])
             for t in range(n):
                 frame = {f"observation.images.{cam}": episode[f"frames/{cam}"][t] for cam in env_cfg.cameras}
+                if state_names:
+                    frame["observation.state"] = episode["state"][t]
                 frame.update({
                     "action": episode["action"][t],
                     "next.reward": episode["reward"][t : t + 1],

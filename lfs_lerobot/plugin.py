@@ -5,6 +5,7 @@ import importlib
 # Modules whose import registers a LeRobot config subclass (and the gym ids they need).
 REGISTERING_MODULES = (
     "lfs_lerobot.policies.lfs.configuration_lfs",
+    "lfs_lerobot.policies.pretrained.configuration_pretrained",
     "lfs_lerobot.envs.configuration_envs",
 )
 

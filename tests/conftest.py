@@ -19,3 +19,11 @@ from lfs_lerobot.collect import collect  # noqa: E402
 def tiny_reacher_dataset(tmp_path_factory) -> Path:
     """2 episodes x 12 frames of 32x32 reacher, collected once per test session."""
     return collect(reacher_plan(tmp_path_factory.mktemp("data") / "reacher"))
+
+
+@pytest.fixture(scope="session")
+def weight_files(tmp_path_factory) -> dict[str, Path]:
+    """Random-weight checkpoints of R3M, PVR (conv5, l3, l4) and MVP in their published formats."""
+    from weight_files import write_all
+
+    return write_all(tmp_path_factory.mktemp("weights"))

@@ -6,7 +6,7 @@ import math
 import os
 from pathlib import Path
 
-from lfs_lerobot.cli.args import Command, as_int, flag_value
+from lfs_lerobot.cli.args import Command, as_bool, as_int, flag_value
 from lfs_lerobot.cli.resolve import DatasetRef, resolve_dataset
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.presets import PresetError, load_preset
@@ -34,6 +34,9 @@ COMMAND = Command(
         "protocol": "paper (evaluate every eval_every_epochs, top-3 mean) or final (one evaluation)",
         "eval_every_epochs": "with protocol=paper (default: the preset's)",
         "eval_episodes": "episodes per evaluation (default: the dataset preset's)",
+        "encoder_weights": "pre-trained encoders: the checkpoint in its published format (PVR fused: a "
+                           "folder of its files; default: download the published file)",
+        "random_weights": "pre-trained encoders: true runs with a random encoder (marked in config.json)",
     },
     required=("policy", "dataset"),
     passthrough="lerobot-train",
@@ -42,6 +45,28 @@ COMMAND = Command(
 PROTOCOLS = ("paper", "final")
 # key=value -> --policy.<field>
 POLICY_KEYS = {"lr": "lr", "camera": "image_key", "device": "device"}
+
+
+def encoder_overrides(policy_type: str, values: dict[str, str]) -> dict[str, object]:
+    """`encoder_weights=` / `random_weights=` as policy fields, for the pre-trained-encoder types only."""
+    wanted = [key for key in ("encoder_weights", "random_weights") if key in values]
+    if not wanted:
+        return {}
+    from lfs_lerobot.policies.pretrained.configuration_pretrained import ENCODER_NAMES
+
+    if policy_type.split("_")[0] not in ENCODER_NAMES:
+        raise PresetError(f"{' and '.join(wanted)} apply to pre-trained-encoder policies "
+                          f"({', '.join(ENCODER_NAMES)} and their _ft / _ft_aug variants), "
+                          f"not {policy_type}.")
+    overrides: dict[str, object] = {}
+    if "encoder_weights" in values:
+        path = Path(values["encoder_weights"]).expanduser().resolve()
+        if not path.exists():
+            raise PresetError(f"encoder_weights={values['encoder_weights']}: no such file or folder.")
+        overrides["encoder_weights"] = str(path)
+    if as_bool(values, "random_weights", False):
+        overrides["random_weights"] = True
+    return overrides
 
 
 def env_flags(dataset: DatasetRef) -> list[str]:
@@ -70,16 +95,23 @@ class TrainPlan:
         self.steps_per_epoch = frames / self.train["batch_size"]
         epochs, every = self.train.pop("epochs"), self.train.pop("eval_every_epochs", None) or 2
         self.steps = as_int(values, "steps") or math.ceil(epochs * self.steps_per_epoch)
-        paper = self.protocol == "paper"
-        self.eval_every = max(1, round(every * self.steps_per_epoch)) if paper else self.steps
+        self.eval_every = self.steps
+        if self.protocol == "paper" and "steps" in values:
+            self.eval_every = max(1, round(every * self.steps_per_epoch))
+        elif self.protocol == "paper":  # evenly spaced evaluation points, the last one at the end
+            evaluations = max(1, round(epochs / every))
+            self.eval_every = math.ceil(self.steps / evaluations)
+            self.steps = evaluations * self.eval_every
         self.eval_episodes = as_int(values, "eval_episodes", self.eval_preset.get("episodes", 10))
         self.seed = as_int(values, "seed", 1000)
-        self.output_dir = Path(values.get("output_dir", f"runs/{values['policy']}-{self.dataset.name}"
+        self.policy = dict(preset["policy"])
+        self.policy.update(encoder_overrides(self.policy["type"], values))
+        marker = "-random-weights" if self.policy.get("random_weights") else ""
+        self.output_dir = Path(values.get("output_dir", f"runs/{values['policy']}{marker}-{self.dataset.name}"
                                                         f"-seed{self.seed}"))
         if self.output_dir.exists():
             raise PresetError(f"output_dir {self.output_dir} already exists; pass output_dir=<new folder> "
                               "(or --resume=true to continue that run).")
-        self.policy = dict(preset["policy"])
         self.values = values
 
     def lerobot_train_args(self) -> list[str]:

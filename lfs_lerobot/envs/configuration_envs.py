@@ -11,20 +11,33 @@ from dataclasses import dataclass, field
 import gymnasium as gym
 from lerobot.configs import FeatureType, PolicyFeature
 from lerobot.envs.configs import EnvConfig
-from lerobot.utils.constants import ACTION, OBS_IMAGES
+from lerobot.utils.constants import ACTION, OBS_IMAGES, OBS_STATE
 
+from lfs_lerobot.envs.adroit import adroit_fps, adroit_task
 from lfs_lerobot.envs.dmc import dmc_fps, dmc_task
 
 DMC_GYM_ID = "lfs_lerobot/dmc-v0"
+ADROIT_GYM_ID = "lfs_lerobot/adroit-v0"
 
 if DMC_GYM_ID not in gym.registry:
     gym.register(DMC_GYM_ID, entry_point="lfs_lerobot.envs.configuration_envs:make_dmc_env")
+if ADROIT_GYM_ID not in gym.registry:
+    gym.register(ADROIT_GYM_ID, entry_point="lfs_lerobot.envs.configuration_envs:make_adroit_env")
 
 
 def make_dmc_env(rerun_path: str | None = None, **kwargs) -> gym.Env:
     from lfs_lerobot.envs.dmc import DmcEnv
 
-    env = DmcEnv(**kwargs)
+    return _with_recorder(DmcEnv(**kwargs), rerun_path)
+
+
+def make_adroit_env(rerun_path: str | None = None, **kwargs) -> gym.Env:
+    from lfs_lerobot.envs.adroit import AdroitEnv
+
+    return _with_recorder(AdroitEnv(**kwargs), rerun_path)
+
+
+def _with_recorder(env: gym.Env, rerun_path: str | None) -> gym.Env:
     if rerun_path:
         from lfs_lerobot.viz.rollout import RerunRolloutRecorder
 
@@ -88,3 +101,39 @@ class LfsDmcEnvConfig(LfsEnvConfig):
 
     def recorded_settings(self) -> dict:
         return {**super().recorded_settings(), "action_repeat": self.action_repeat}
+
+
+@EnvConfig.register_subclass("lfs_adroit")
+@dataclass
+class LfsAdroitEnvConfig(LfsEnvConfig):
+    task: str | None = "pen"
+    cameras: list[str] = field(default_factory=lambda: ["fixed", "vil_camera"])  # near, far
+    episode_length: int | None = None  # None: the task's mj_envs v0 limit (pen 100, relocate 200)
+
+    def __post_init__(self):
+        spec = adroit_task(self.task)
+        if self.episode_length is None:
+            self.episode_length = spec.episode_length
+        self.fps = adroit_fps()
+        self._set_features(spec.hand_dofs)  # Adroit actions are one per hand/arm joint
+        # Hand joint angles, as LeRobot's own envs name them (agent_pos -> observation.state).
+        self.features["agent_pos"] = PolicyFeature(type=FeatureType.STATE, shape=(spec.hand_dofs,))
+        self.features_map["agent_pos"] = OBS_STATE
+
+    @property
+    def package_name(self) -> str:
+        return __name__
+
+    @property
+    def gym_id(self) -> str:
+        return ADROIT_GYM_ID
+
+    @property
+    def gym_kwargs(self) -> dict:
+        return {
+            "task": self.task,
+            "cameras": list(self.cameras),
+            "image_size": self.image_size,
+            "max_episode_steps": self.episode_length,
+            "rerun_path": self.rerun_path,
+        }

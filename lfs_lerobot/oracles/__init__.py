@@ -22,9 +22,10 @@ class Oracle(Protocol):
 
 
 def make_oracle(spec: dict[str, Any]) -> Oracle:
+    from lfs_lerobot.oracles.dapg import DapgOracle
     from lfs_lerobot.oracles.reacher import ReacherJacobianOracle
 
-    kinds = {"reacher_jacobian": ReacherJacobianOracle}
+    kinds = {"reacher_jacobian": ReacherJacobianOracle, "dapg": DapgOracle}
     params = dict(spec)
     kind = params.pop("kind", None)
     if kind not in kinds:

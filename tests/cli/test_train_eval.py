@@ -4,6 +4,7 @@ import json
 import shlex
 
 import pytest
+from support import read_rrd
 
 from lfs_lerobot.cli import main
 from lfs_lerobot.cli.train import lerobot_train_args
@@ -33,17 +34,24 @@ def test_train_then_eval_round_trip(tmp_path, tiny_reacher_dataset, capsys):
     assert code == 0
     info = json.loads((tmp_path / "eval" / "eval_info.json").read_text())
     assert info["overall"]["n_episodes"] == 2
-    assert rrd.is_file() and rrd.stat().st_size > 0
+    rows = read_rrd(rrd)
+    for episode in (0, 1):  # one entity tree per evaluation episode, every step's frame and action
+        assert len(rows[f"/episode_{episode}/camera/fixed"]) == 12
+        assert len(rows[f"/episode_{episode}/action/shoulder"]) == 12
+        assert f"/episode_{episode}/summary" in rows
 
 
 def test_epochs_convert_to_steps_from_the_dataset_size(tiny_reacher_dataset, tmp_path):
-    args = lerobot_train_args({"policy": "lfs_aug", "dataset": "dmc_reacher_easy",
-                               "root": str(tiny_reacher_dataset), "epochs": "10", "batch_size": "5",
-                               "output_dir": str(tmp_path / "r")})
+    values = {"policy": "lfs_aug", "dataset": "dmc_reacher_easy", "root": str(tiny_reacher_dataset),
+              "epochs": "10", "batch_size": "5", "output_dir": str(tmp_path / "r")}
+    args = lerobot_train_args({**values, "protocol": "final"})
     assert "--steps=48" in args  # ceil(10 epochs * 24 frames / 5)
     assert "--env.image_size=32" in args and "--env.type=lfs_dmc" in args
     assert "--dataset.root=" + str(tiny_reacher_dataset) in args
     assert shlex.join(args)  # printable as one shell line
+    # The paper protocol: 5 evaluations (every 2 epochs), evenly spaced, the last at the end.
+    args = lerobot_train_args({**values, "protocol": "paper"})
+    assert "--steps=50" in args and "--save_freq=10" in args and "--env_eval_freq=0" in args
 
 
 def test_existing_output_dir_is_refused(tiny_reacher_dataset, tmp_path, capsys):

@@ -1,10 +1,12 @@
-"""LfS behavior-cloning policy: ConvNet per frame -> Flare fusion -> MLP head, MSE on actions."""
+"""LfS behavior-cloning policy: ConvNet per frame -> Flare fusion -> MLP head, MSE on actions; and the
+frame-stack base it shares with the pre-trained-encoder policies."""
 
 from __future__ import annotations
 
 from collections import deque
 
 import torch
+import torch.nn.functional as F
 from lerobot.policies import PreTrainedPolicy
 from lerobot.utils.constants import ACTION, OBS_STATE
 from torch import nn
@@ -19,6 +21,7 @@ from lfs_lerobot.policies.augment import (
 )
 from lfs_lerobot.policies.flare import flare_fuse
 from lfs_lerobot.policies.lfs.configuration_lfs import (
+    FrameStackConfig,
     LfsAugConfig,
     LfsConfig,
     LfsJitterConfig,
@@ -34,73 +37,76 @@ def mlp_head(in_dim: int, hidden_dim: int, num_hidden_layers: int, out_dim: int)
     return nn.Sequential(*layers)
 
 
-class LfsPolicy(PreTrainedPolicy):
-    config_class = LfsConfig
-    name = "lfs"
+class FrameStackPolicy(PreTrainedPolicy):
+    """Shared by LfS and the pre-trained-encoder policies: `encoder` per frame -> Flare fusion ->
+    `input_norm` -> MLP `head`, MSE on actions; in evaluation it keeps its own frame history.
 
-    def __init__(self, config: LfsConfig, dataset_stats=None, **kwargs):
+    Subclasses build `self.encoder` and call `build_head`; `prepare` is their deterministic image step.
+    """
+
+    config_class = FrameStackConfig  # LeRobot requires both on every subclass; this base is not a type
+    name = "frame_stack"
+
+    def __init__(self, config: FrameStackConfig):
         super().__init__(config)
         config.validate_features()
         self.config = config
         self.camera_key = config.camera_key
-        side = config.image_features[self.camera_key].shape[-1]
-        self.crop_size = round(side * config.crop_fraction)
-        self.shift_pad = round(side * config.shift_pad_fraction) if config.augmentation != "none" else 0
-        self._overlays: torch.Tensor | None = None  # overlay bank on the batch's device, not saved
-        self.encoder = ConvNetEncoder(self.crop_size, config.num_conv_layers, config.num_filters)
-        state_dim = config.robot_state_feature.shape[0] if config.use_state else 0
-        fused_dim = config.n_obs_steps * self.encoder.out_dim + state_dim
-        self.head = mlp_head(fused_dim, config.hidden_dim, config.num_hidden_layers,
-                             config.action_feature.shape[0])
+        self.side = config.image_features[self.camera_key].shape[-1]
+        self.shift_pad = round(self.side * config.shift_pad_fraction) if config.augmentation != "none" else 0
         self.reset()
 
+    def build_head(self, feature_dim: int, input_norm: bool = False) -> None:
+        """The MLP head on the fused stack (+ state); `input_norm`: BatchNorm1d on its input."""
+        cfg = self.config
+        state_dim = cfg.robot_state_feature.shape[0] if cfg.use_state else 0
+        fused_dim = cfg.n_obs_steps * feature_dim + state_dim
+        self.input_norm = nn.BatchNorm1d(fused_dim) if input_norm else nn.Identity()
+        self.head = mlp_head(fused_dim, cfg.hidden_dim, cfg.num_hidden_layers, cfg.action_feature.shape[0])
+
     def get_optim_params(self):
-        return self.parameters()
+        return [p for p in self.parameters() if p.requires_grad]
 
     def reset(self) -> None:
         """Called at every evaluation episode start: forget the frame history."""
         self._history: deque[torch.Tensor] = deque(maxlen=self.config.n_obs_steps)
 
-    def augment(self, stack: torch.Tensor) -> torch.Tensor:
-        """(B, T, C, H, W) -> the encoder's input frames; random only in training."""
-        if not self.training:
-            return center_crop(stack, self.crop_size)
-        cfg = self.config
-        # Photometric ops after the crop: fewer pixels, and the overlay matches the encoder's input.
-        stack = center_crop(random_shift(stack, self.shift_pad), self.crop_size)
-        if cfg.augmentation == "jitter":
-            stack = color_jitter(stack, cfg.jitter_brightness, cfg.jitter_contrast, cfg.jitter_saturation,
-                                 cfg.jitter_hue)
-        elif cfg.augmentation == "overlay":
-            stack = random_overlay(stack, self.overlay_bank(stack.device), cfg.overlay_alpha)
+    def prepare(self, stack: torch.Tensor) -> torch.Tensor:
         return stack
 
-    def overlay_bank(self, device: torch.device) -> torch.Tensor:
-        """(N, 3, crop, crop) uint8 overlay images, loaded on first use and kept on `device`."""
-        if self._overlays is None or self._overlays.device != device:
-            bank = overlay_images(self.config.overlay_dir, self.crop_size, self.crop_size,
-                                  self.config.overlay_max_images)
-            self._overlays = bank.to(device)
-        return self._overlays
+    def augment(self, stack: torch.Tensor) -> torch.Tensor:
+        """(B, T, C, H, W) -> the encoder's input frames; random only in training."""
+        if self.training and self.shift_pad:
+            stack = random_shift(stack, self.shift_pad)
+        return self.prepare(stack)
 
     def encode(self, stack: torch.Tensor) -> torch.Tensor:
-        """(B, T, C, H, W) preprocessed frames -> (B, T, D) per-frame features."""
+        """(B, T, C, H, W) prepared frames -> (B, T, D) per-frame features."""
         b, t = stack.shape[:2]
         return self.encoder(stack.flatten(0, 1)).view(b, t, -1)
+
+    def features(self, batch: dict) -> torch.Tensor:
+        """(B, T, D) features of the batch's stacked frames (B, T, C, H, W), or of one frame repeated."""
+        stack = batch[self.camera_key]
+        if stack.dim() == 4:  # a single frame: repeat it (differences are zero)
+            stack = stack[:, None].expand(-1, self.config.n_obs_steps, -1, -1, -1)
+        return self.encode(self.augment(stack))
 
     def _act(self, features: torch.Tensor, batch: dict) -> torch.Tensor:
         fused = flare_fuse(features)
         if self.config.use_state:
             state = batch[OBS_STATE]
             fused = torch.cat([fused, state[:, -1] if state.dim() == 3 else state], dim=1)
-        return self.head(fused)
+        norm = self.input_norm
+        if isinstance(norm, nn.BatchNorm1d) and self.training and fused.shape[0] == 1:
+            # Batch statistics of one sample are undefined (a last, partial batch of 1): running stats.
+            return self.head(F.batch_norm(fused, norm.running_mean, norm.running_var, norm.weight,
+                                          norm.bias, False, 0.0, norm.eps))
+        return self.head(norm(fused))
 
     def predict(self, batch: dict) -> torch.Tensor:
         """Actions (B, A) from stacked frames (B, T, C, H, W), or one frame (B, C, H, W) repeated."""
-        stack = batch[self.camera_key]
-        if stack.dim() == 4:  # a single frame: repeat it (differences are zero)
-            stack = stack[:, None].expand(-1, self.config.n_obs_steps, -1, -1, -1)
-        return self._act(self.encode(self.augment(stack)), batch)
+        return self._act(self.features(batch), batch)
 
     def forward(self, batch: dict, reduction: str = "mean") -> tuple[torch.Tensor, dict]:
         pred = self.predict(batch)
@@ -123,6 +129,39 @@ class LfsPolicy(PreTrainedPolicy):
 
     def predict_action_chunk(self, batch: dict, **kwargs) -> torch.Tensor:
         return self.select_action(batch)[:, None]
+
+
+class LfsPolicy(FrameStackPolicy):
+    config_class = LfsConfig
+    name = "lfs"
+
+    def __init__(self, config: LfsConfig, dataset_stats=None, **kwargs):
+        super().__init__(config)
+        self.crop_size = round(self.side * config.crop_fraction)
+        self._overlays: torch.Tensor | None = None  # overlay bank on the batch's device, not saved
+        self.encoder = ConvNetEncoder(self.crop_size, config.num_conv_layers, config.num_filters)
+        self.build_head(self.encoder.out_dim)
+
+    def prepare(self, stack: torch.Tensor) -> torch.Tensor:
+        cfg = self.config
+        # Photometric ops after the crop: fewer pixels, and the overlay matches the encoder's input.
+        stack = center_crop(stack, self.crop_size)
+        if not self.training:
+            return stack
+        if cfg.augmentation == "jitter":
+            stack = color_jitter(stack, cfg.jitter_brightness, cfg.jitter_contrast, cfg.jitter_saturation,
+                                 cfg.jitter_hue)
+        elif cfg.augmentation == "overlay":
+            stack = random_overlay(stack, self.overlay_bank(stack.device), cfg.overlay_alpha)
+        return stack
+
+    def overlay_bank(self, device: torch.device) -> torch.Tensor:
+        """(N, 3, crop, crop) uint8 overlay images, loaded on first use and kept on `device`."""
+        if self._overlays is None or self._overlays.device != device:
+            bank = overlay_images(self.config.overlay_dir, self.crop_size, self.crop_size,
+                                  self.config.overlay_max_images)
+            self._overlays = bank.to(device)
+        return self._overlays
 
 
 class LfsAugPolicy(LfsPolicy):

@@ -8,10 +8,10 @@ from __future__ import annotations
 
 from lerobot.processor import make_default_pre_post_processors
 
-from lfs_lerobot.policies.lfs.configuration_lfs import LfsConfig
+from lfs_lerobot.policies.lfs.configuration_lfs import FrameStackConfig
 
 
-def make_lfs_pre_post_processors(config: LfsConfig, dataset_stats=None):
+def make_lfs_pre_post_processors(config: FrameStackConfig, dataset_stats=None):
     return make_default_pre_post_processors(config, dataset_stats)
 
 

@@ -1,0 +1,20 @@
+# Adroit pen (paper: 100 DAPG expert demos; cameras 'fixed' (near) and 'vil_camera' (far), RGB).
+description: "Adroit pen: rotate the pen in hand to the target orientation; cameras fixed + vil_camera, 256x256 RGB + hand joint angles"
+env:                      # fields of the LeRobot EnvConfig `lfs_adroit` (--env.<key>)
+  type: lfs_adroit
+  task: pen
+  cameras: [fixed, vil_camera]  # near and far view of the same scene, same viewing direction
+  image_size: 256
+  episode_length: 100     # mj_envs pen-v0 max_episode_steps (control dt 0.01 s, so 100 fps)
+oracle:                   # privileged, true-state expert (lfs_lerobot/oracles/dapg.py)
+  kind: dapg
+  task: pen               # hand_dapg dapg/policies/pen-v0.pickle, pinned by sha256; it is downloaded
+                          # to $HF_LEROBOT_HOME/lfs/oracles/dapg/, or add `path: <file>` for a local copy
+collect:
+  episodes: 100
+  seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)
+  keep_only_successful: true  # the paper's demos are expert successes (the DAPG expert: 15/20 here);
+                              # a failed seed is replaced by seed + i + k * episodes
+eval:
+  episodes: 25            # fixed seeds 1000..1024 (eai-vc/PVR evaluate 50)
+  metric: success         # success: more than 20 goal-achieved steps in the episode (DAPG)

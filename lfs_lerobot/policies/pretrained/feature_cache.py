@@ -1,0 +1,153 @@
+"""Feature cache of a frozen encoder: every frame of a dataset embedded once, reused across runs and seeds.
+
+`<cache_dir>/<key>/features.safetensors` holds `features` (frames, D) in dataset frame-index order, and
+`manifest.json` the key's fields and the sha256 of that file. The key hashes the encoder's identity
+(name + weights hash), its preprocessing, the camera and the dataset's fingerprint, so any change lands
+in another folder (a miss); a folder whose manifest or content hash does not check out is rebuilt.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import torch
+from safetensors.torch import load_file, save_file
+from torch import nn
+from tqdm import tqdm
+
+from lfs_lerobot.encoders.weights import sha256_file
+
+CACHE_VERSION = 1
+FEATURES_FILE, MANIFEST_FILE = "features.safetensors", "manifest.json"
+
+
+def cache_home() -> Path:
+    from lerobot.utils.constants import HF_LEROBOT_HOME
+
+    return Path(HF_LEROBOT_HOME) / "lfs" / "feature_cache"
+
+
+def dataset_fingerprint(root: Path) -> str:
+    """Content hash of the dataset's metadata (info, stats, episodes: changes with any re-recording) plus
+    the names and sizes of its data and video files (hashing gigabytes of video each run would not pay)."""
+    digest = hashlib.sha256()
+    for folder, by_content in (("meta", True), ("data", False), ("videos", False)):
+        for path in sorted(p for p in (root / folder).rglob("*") if p.is_file()):
+            rel = path.relative_to(root).as_posix()
+            digest.update(f"{rel}:{path.stat().st_size}\n".encode())
+            if by_content:
+                digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def cache_key(fields: dict[str, Any]) -> str:
+    return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:24]
+
+
+@dataclass
+class FeatureCache:
+    features: torch.Tensor  # (frames, D), row = dataset frame index
+    episode_from: torch.Tensor  # (episodes,) first frame index of each episode
+    episode_to: torch.Tensor  # (episodes,) one past its last
+    path: Path
+    hit: bool  # loaded from disk (True) or embedded now (False)
+
+    def to(self, device: torch.device) -> FeatureCache:
+        if self.features.device == device:
+            return self
+        return FeatureCache(self.features.to(device), self.episode_from.to(device),
+                            self.episode_to.to(device), self.path, self.hit)
+
+    def lookup(self, index: torch.Tensor, episode_index: torch.Tensor, offsets: list[int]) -> torch.Tensor:
+        """(B, T, D) features of frames index + offsets, clamped to the episode as LeRobot's reader does."""
+        rows = index.long()[:, None] + torch.tensor(offsets, device=index.device)[None]
+        ep = episode_index.long()
+        rows = torch.maximum(torch.minimum(rows, self.episode_to[ep, None] - 1), self.episode_from[ep, None])
+        return self.features[rows]
+
+
+def episode_bounds(meta) -> tuple[torch.Tensor, torch.Tensor]:
+    episodes = meta.episodes
+    index = torch.tensor(episodes["episode_index"])
+    start, end = torch.zeros(int(index.max()) + 1, dtype=torch.long), torch.zeros(int(index.max()) + 1,
+                                                                                  dtype=torch.long)
+    start[index] = torch.tensor(episodes["dataset_from_index"])
+    end[index] = torch.tensor(episodes["dataset_to_index"])
+    return start, end
+
+
+def _read(folder: Path, fields: dict[str, Any], frames: int) -> torch.Tensor | None:
+    """The stored features if the folder is complete and intact, else None (with the reason logged)."""
+    try:
+        manifest = json.loads((folder / MANIFEST_FILE).read_text())
+        if manifest["fields"] != json.loads(json.dumps(fields)):
+            raise ValueError("manifest key fields differ")
+        if sha256_file(folder / FEATURES_FILE) != manifest["sha256"]:
+            raise ValueError("content hash mismatch")
+        features = load_file(folder / FEATURES_FILE)["features"]
+        if features.shape != (frames, manifest["dim"]):
+            raise ValueError(f"shape {tuple(features.shape)} != ({frames}, {manifest['dim']})")
+        return features
+    except FileNotFoundError:
+        return None
+    except Exception as error:  # damaged in any way: rebuild
+        logging.warning("Feature cache %s is damaged (%s); rebuilding it.", folder, error)
+        return None
+
+
+@torch.no_grad()
+def embed_dataset(meta, camera: str, encoder: nn.Module, batch_size: int) -> torch.Tensor:
+    """Every frame of `camera`, in frame-index order, through `encoder` (kept in eval mode)."""
+    from lerobot.datasets import LeRobotDataset
+
+    dataset = LeRobotDataset(meta.repo_id, root=meta.root)  # current frame only, every episode
+    loader = torch.utils.data.DataLoader(dataset, batch_size=batch_size, shuffle=False, num_workers=0)
+    device = next(encoder.parameters()).device
+    was_training = encoder.training
+    encoder.eval()
+    features: torch.Tensor | None = None
+    desc = f"Embedding {meta.total_frames} frames for the feature cache"
+    for batch in tqdm(loader, desc=desc, unit="batch"):
+        out = encoder(batch[camera].to(device)).float().cpu()
+        if features is None:
+            features = torch.full((meta.total_frames, out.shape[1]), float("nan"))
+        features[batch["index"].long()] = out
+    encoder.train(was_training)
+    assert features is not None and not features.isnan().any(), "some frames were not embedded"
+    return features
+
+
+def _write(folder: Path, fields: dict[str, Any], features: torch.Tensor) -> None:
+    """Written beside the final folder and renamed into place: a crash never leaves a half cache."""
+    tmp = folder.with_name(f".{folder.name}.tmp{os.getpid()}")
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    save_file({"features": features.contiguous()}, tmp / FEATURES_FILE)
+    manifest = {"key": folder.name, "fields": fields, "dim": features.shape[1], "frames": features.shape[0],
+                "sha256": sha256_file(tmp / FEATURES_FILE)}
+    (tmp / MANIFEST_FILE).write_text(json.dumps(manifest, indent=2))
+    shutil.rmtree(folder, ignore_errors=True)
+    os.replace(tmp, folder)
+
+
+def load_or_build(meta, camera: str, encoder: nn.Module, identity: dict[str, Any],
+                  cache_dir: Path | None = None, batch_size: int = 64) -> FeatureCache:
+    """The cache for (encoder identity, camera, dataset `meta`): read it, or embed the dataset, store it."""
+    fields = {"version": CACHE_VERSION, **identity, "camera": camera, "frames": meta.total_frames,
+              "dataset": dataset_fingerprint(Path(meta.root))}
+    folder = (cache_dir or cache_home()) / cache_key(fields)
+    features = _read(folder, fields, meta.total_frames)
+    hit = features is not None
+    if features is None:
+        features = embed_dataset(meta, camera, encoder, batch_size)
+        _write(folder, fields, features)
+    logging.info("Feature cache %s: %s", "hit" if hit else "built", folder)
+    start, end = episode_bounds(meta)
+    return FeatureCache(features, start, end, folder, hit)

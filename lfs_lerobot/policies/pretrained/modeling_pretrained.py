@@ -1,0 +1,153 @@
+"""BC policies on pre-trained encoders (PVR, MVP, R3M), frozen or finetuned, sharing the LfS frame-stack
+policy (Flare fusion, MLP head, eval frame history) with a BatchNorm1d at the head input, as the paper.
+
+Self-contained checkpoints: the encoder is a submodule, so its weights are saved in model.safetensors and
+`from_pretrained` rebuilds the architecture without reading `encoder_weights` (then loads strictly).
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+from contextvars import ContextVar
+from pathlib import Path
+
+import torch
+
+from lfs_lerobot.encoders.pretrained import PretrainedEncoder
+from lfs_lerobot.encoders.weights import state_sha256
+from lfs_lerobot.policies.lfs.modeling_lfs import FrameStackPolicy
+from lfs_lerobot.policies.pretrained.configuration_pretrained import (
+    MvpConfig,
+    MvpFtAugConfig,
+    MvpFtConfig,
+    PretrainedEncoderConfig,
+    PvrConfig,
+    PvrFtAugConfig,
+    PvrFtConfig,
+    R3mConfig,
+    R3mFtAugConfig,
+    R3mFtConfig,
+)
+from lfs_lerobot.policies.pretrained.feature_cache import FeatureCache, load_or_build
+
+ENCODE_CHUNK = 64  # frames per frozen forward: bounds activation memory at batch 256 x 3 frames
+_FROM_CHECKPOINT: ContextVar[bool] = ContextVar("lfs_from_checkpoint", default=False)
+
+
+def _shout(message: str) -> None:
+    logging.warning(message)
+    print(f"\n*** WARNING: {message} ***\n", file=sys.stderr, flush=True)
+
+
+class PretrainedEncoderPolicy(FrameStackPolicy):
+    config_class = PretrainedEncoderConfig  # LeRobot requires both on every subclass; this base is not a type
+    name = "pretrained_encoder"
+
+    def __init__(self, config: PretrainedEncoderConfig, dataset_stats=None, dataset_meta=None, **kwargs):
+        super().__init__(config)
+        from_checkpoint = _FROM_CHECKPOINT.get()
+        if config.random_weights:
+            _shout(f"random_weights=true: the {config.encoder_name} encoder is randomly initialised, not "
+                   "pre-trained (recorded as random_weights=true in config.json).")
+        self.encoder = PretrainedEncoder(config.encoder_name, config.encoder_weights,
+                                         load=not (config.random_weights or from_checkpoint),
+                                         resize=config.resize_size, crop=config.crop_size)
+        if not config.finetune:
+            # Every encoder tensor, MVP's final LayerNorm included (MVP's own PPO trained that norm).
+            self.encoder.requires_grad_(False)
+            self.encoder.eval()
+        self.build_head(self.encoder.out_dim, input_norm=True)
+        self._dataset_meta = dataset_meta  # what the feature cache embeds (set by LeRobot's make_policy)
+        self._cache: FeatureCache | None = None
+
+    @classmethod
+    def from_pretrained(cls, pretrained_name_or_path, *, strict: bool = True, **kwargs):
+        """Strict by default: a checkpoint missing encoder keys must fail, not leave a random encoder."""
+        token = _FROM_CHECKPOINT.set(True)
+        try:
+            return super().from_pretrained(pretrained_name_or_path, strict=strict, **kwargs)
+        finally:
+            _FROM_CHECKPOINT.reset(token)
+
+    def train(self, mode: bool = True):
+        super().train(mode)
+        if not self.config.finetune:
+            self.encoder.eval()  # a frozen encoder's BatchNorm statistics never move
+        return self
+
+    def encode(self, stack: torch.Tensor) -> torch.Tensor:
+        if self.config.finetune:
+            return super().encode(stack)
+        b, t = stack.shape[:2]
+        with torch.no_grad():
+            out = torch.cat([self.encoder(chunk) for chunk in stack.flatten(0, 1).split(ENCODE_CHUNK)])
+        return out.view(b, t, -1)
+
+    def features(self, batch: dict) -> torch.Tensor:
+        # LeRobot's training batches carry each sample's dataset frame index: read the stack from the cache.
+        if self.config.uses_feature_cache and "index" in batch:
+            cache = self.feature_cache().to(batch["index"].device)
+            self._cache = cache
+            return cache.lookup(batch["index"], batch["episode_index"], self.config.stack_offsets)
+        return super().features(batch)
+
+    def feature_cache(self) -> FeatureCache:
+        """Loaded (or built) on first use, once the encoder holds its final weights."""
+        if self._cache is None:
+            meta = self._dataset_meta
+            if meta is None or not hasattr(meta, "root"):
+                raise RuntimeError("feature_cache=true needs the dataset's metadata (LeRobot's make_policy "
+                                   "with ds_meta) to embed its frames; or set feature_cache=false.")
+            cfg = self.config
+            identity = {"encoder": cfg.encoder_name, "weights_sha256": state_sha256(self.encoder.backbone),
+                        "preprocessing": self.encoder.preprocess.identity()}
+            cache_dir = Path(cfg.feature_cache_dir).expanduser() if cfg.feature_cache_dir else None
+            self._cache = load_or_build(meta, self.camera_key, self.encoder, identity, cache_dir,
+                                        cfg.feature_cache_batch_size)
+        return self._cache
+
+
+class PvrPolicy(PretrainedEncoderPolicy):
+    config_class = PvrConfig
+    name = "pvr"
+
+
+class PvrFtPolicy(PretrainedEncoderPolicy):
+    config_class = PvrFtConfig
+    name = "pvr_ft"
+
+
+class PvrFtAugPolicy(PretrainedEncoderPolicy):
+    config_class = PvrFtAugConfig
+    name = "pvr_ft_aug"
+
+
+class MvpPolicy(PretrainedEncoderPolicy):
+    config_class = MvpConfig
+    name = "mvp"
+
+
+class MvpFtPolicy(PretrainedEncoderPolicy):
+    config_class = MvpFtConfig
+    name = "mvp_ft"
+
+
+class MvpFtAugPolicy(PretrainedEncoderPolicy):
+    config_class = MvpFtAugConfig
+    name = "mvp_ft_aug"
+
+
+class R3mPolicy(PretrainedEncoderPolicy):
+    config_class = R3mConfig
+    name = "r3m"
+
+
+class R3mFtPolicy(PretrainedEncoderPolicy):
+    config_class = R3mFtConfig
+    name = "r3m_ft"
+
+
+class R3mFtAugPolicy(PretrainedEncoderPolicy):
+    config_class = R3mFtAugConfig
+    name = "r3m_ft_aug"

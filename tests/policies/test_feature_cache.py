@@ -1,0 +1,132 @@
+"""Feature cache on a real LeRobot dataset: miss -> hit, invalidation on every key field, damage
+detection, frame stacks equal to LeRobot's own reader, and a frozen policy training on it."""
+
+from __future__ import annotations
+
+import json
+import logging
+import shutil
+
+import pytest
+import torch
+from lerobot.datasets import LeRobotDataset, LeRobotDatasetMetadata
+from lerobot.datasets.factory import resolve_delta_timestamps
+from lerobot.policies.factory import make_policy, make_policy_config, make_pre_post_processors
+from torch import nn
+
+import lerobot_policy_lfs  # noqa: F401  (import = registration)
+from lfs_lerobot.policies.pretrained.feature_cache import FEATURES_FILE, MANIFEST_FILE, load_or_build
+
+REPO, CAMERA = "lfs/dmc_reacher_easy", "observation.images.fixed"
+IDENTITY = {"encoder": "tiny", "weights_sha256": "a" * 64, "preprocessing": {"crop": 32}}
+
+
+def tiny_encoder(seed: int = 0) -> nn.Module:
+    torch.manual_seed(seed)
+    return nn.Sequential(nn.Conv2d(3, 4, 4, stride=4), nn.Flatten()).eval()  # 32 px -> 256-d
+
+
+@pytest.fixture
+def meta(tiny_reacher_dataset):
+    return LeRobotDatasetMetadata(REPO, root=tiny_reacher_dataset)
+
+
+def test_miss_then_hit_with_every_frame_embedded(meta, tmp_path):
+    encoder = tiny_encoder()
+    first = load_or_build(meta, CAMERA, encoder, IDENTITY, tmp_path, batch_size=5)
+    assert not first.hit and first.features.shape == (meta.total_frames, 256)
+    assert {p.name for p in first.path.iterdir()} == {FEATURES_FILE, MANIFEST_FILE}
+    second = load_or_build(meta, CAMERA, encoder, IDENTITY, tmp_path)
+    assert second.hit and second.path == first.path and torch.equal(second.features, first.features)
+    dataset = LeRobotDataset(REPO, root=meta.root)
+    with torch.no_grad():
+        for i in (0, 11, 12, meta.total_frames - 1):
+            item = dataset[i]
+            assert torch.allclose(first.features[item["index"]], encoder(item[CAMERA][None])[0], atol=1e-6)
+
+
+def test_stacks_match_lerobots_reader_at_episode_bounds(meta, tmp_path):
+    encoder = tiny_encoder()
+    cache = load_or_build(meta, CAMERA, encoder, IDENTITY, tmp_path)
+    offsets = [-2, -1, 0]
+    stacked = LeRobotDataset(REPO, root=meta.root, delta_timestamps={CAMERA: [o / meta.fps for o in offsets]})
+    items = [stacked[i] for i in (0, 1, 5, 11, 12, 13, 23)]  # episodes are 12 frames: starts and ends
+    index = torch.stack([it["index"] for it in items])
+    episode = torch.stack([it["episode_index"] for it in items])
+    with torch.no_grad():
+        expected = torch.stack([encoder(it[CAMERA]) for it in items])  # LeRobot clamps at the episode start
+    assert torch.allclose(cache.lookup(index, episode, offsets), expected, atol=1e-6)
+
+
+def test_any_key_change_is_a_miss(meta, tmp_path, tiny_reacher_dataset):
+    base = load_or_build(meta, CAMERA, tiny_encoder(), IDENTITY, tmp_path)
+    changes = [{**IDENTITY, "weights_sha256": "b" * 64}, {**IDENTITY, "preprocessing": {"crop": 28}},
+               {**IDENTITY, "encoder": "other"}]
+    folders = {base.path}
+    for identity in changes:
+        cache = load_or_build(meta, CAMERA, tiny_encoder(), identity, tmp_path)
+        assert not cache.hit
+        folders.add(cache.path)
+    copy = shutil.copytree(tiny_reacher_dataset, tmp_path / "copy")
+    assert load_or_build(LeRobotDatasetMetadata(REPO, root=copy), CAMERA, tiny_encoder(), IDENTITY,
+                         tmp_path).hit  # same content elsewhere: same fingerprint
+    stats = copy / "meta" / "stats.json"
+    stats.write_text(json.dumps(json.loads(stats.read_text())) + "\n")  # a re-recorded dataset differs here
+    copy_meta = LeRobotDatasetMetadata(REPO, root=copy)
+    changed = load_or_build(copy_meta, CAMERA, tiny_encoder(), IDENTITY, tmp_path)
+    assert not changed.hit and changed.path not in folders
+    assert len(folders) == 4
+
+
+@pytest.mark.parametrize("damage", ["flip", "truncate", "no_manifest", "bad_manifest"])
+def test_a_damaged_cache_is_detected_and_rebuilt(meta, tmp_path, damage, caplog):
+    cache = load_or_build(meta, CAMERA, tiny_encoder(), IDENTITY, tmp_path)
+    features = cache.path / FEATURES_FILE
+    data = bytearray(features.read_bytes())
+    if damage == "flip":
+        data[-5] ^= 0xFF
+        features.write_bytes(bytes(data))
+    elif damage == "truncate":
+        features.write_bytes(bytes(data[: len(data) // 2]))
+    elif damage == "no_manifest":
+        (cache.path / MANIFEST_FILE).unlink()
+    else:
+        (cache.path / MANIFEST_FILE).write_text("{not json")
+    with caplog.at_level(logging.WARNING):
+        rebuilt = load_or_build(meta, CAMERA, tiny_encoder(), IDENTITY, tmp_path)
+    assert not rebuilt.hit and torch.equal(rebuilt.features, cache.features)
+    assert load_or_build(meta, CAMERA, tiny_encoder(), IDENTITY, tmp_path).hit
+    if damage != "no_manifest":
+        assert "damaged" in caplog.text
+
+
+def test_frozen_policy_trains_on_cached_features_in_lerobots_batches(meta, tmp_path):
+    """The batch LeRobot's training loop builds (current frame + index) -> the cached stack, equal to
+    encoding the stacked frames; only the head learns."""
+    cfg = make_policy_config("r3m", device="cpu", push_to_hub=False, random_weights=True, resize_size=32,
+                             crop_size=32, feature_cache_dir=str(tmp_path))
+    policy = make_policy(cfg, ds_meta=meta)
+    pre, _ = make_pre_post_processors(cfg, dataset_stats=meta.stats)
+    assert resolve_delta_timestamps(cfg, meta) is None  # only the current frame is decoded
+    loader = torch.utils.data.DataLoader(LeRobotDataset(REPO, root=meta.root), batch_size=6, shuffle=True)
+    batch = pre(next(iter(loader)))
+    assert batch[CAMERA].dim() == 4 and "index" in batch
+    policy.train()
+    with torch.no_grad():
+        cached = policy.features(batch)
+    assert policy._cache is not None and not policy._cache.hit
+    deltas = {CAMERA: [-2 / meta.fps, -1 / meta.fps, 0]}
+    stacked = LeRobotDataset(REPO, root=meta.root, delta_timestamps=deltas)
+    frames = torch.stack([stacked[int(i)][CAMERA] for i in batch["index"]])
+    with torch.no_grad():
+        assert torch.allclose(cached, policy.encode(frames), atol=1e-4)
+    encoder = {k: v.clone() for k, v in policy.encoder.state_dict().items()}
+    optimizer = torch.optim.Adam(policy.get_optim_params(), lr=1e-3)
+    loss, _ = policy(batch)
+    loss.backward()
+    optimizer.step()
+    assert all(torch.equal(v, policy.encoder.state_dict()[k]) for k, v in encoder.items())
+    again = make_policy(cfg, ds_meta=meta)  # another run / seed: the same encoder finds the stored features
+    again.load_state_dict(policy.state_dict())
+    again.features(batch)
+    assert again._cache.hit
