@@ -7,6 +7,7 @@ workers unpickle the config in a fresh process, and this import re-registers the
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import gymnasium as gym
 from lerobot.configs import FeatureType, PolicyFeature
@@ -49,6 +50,8 @@ def _with_recorder(env: gym.Env, rerun_path: str | None) -> gym.Env:
 class LfsEnvConfig(EnvConfig):
     """Settings shared by our tasks; a dataset records them so evaluation can rebuild its env."""
 
+    GYM_ID: ClassVar[str] = ""
+
     cameras: list[str] = field(default_factory=lambda: ["fixed"])
     image_size: int = 256
     episode_length: int = 500  # policy steps per episode
@@ -63,6 +66,19 @@ class LfsEnvConfig(EnvConfig):
             self.features[f"pixels/{cam}"] = PolicyFeature(type=FeatureType.VISUAL, shape=shape)
             self.features_map[f"pixels/{cam}"] = f"{OBS_IMAGES}.{cam}"
 
+    @property
+    def package_name(self) -> str:
+        return __name__  # importing this module registers the gym ids
+
+    @property
+    def gym_id(self) -> str:
+        return self.GYM_ID
+
+    @property
+    def gym_kwargs(self) -> dict:
+        return {"task": self.task, "cameras": list(self.cameras), "image_size": self.image_size,
+                "max_episode_steps": self.episode_length, "rerun_path": self.rerun_path}
+
     def recorded_settings(self) -> dict:
         """The fields a dataset records and `lerobot train/eval` pass back as `--env.<key>`."""
         return {"type": self.type, "task": self.task, "cameras": list(self.cameras),
@@ -72,6 +88,7 @@ class LfsEnvConfig(EnvConfig):
 @EnvConfig.register_subclass("lfs_dmc")
 @dataclass
 class LfsDmcEnvConfig(LfsEnvConfig):
+    GYM_ID: ClassVar[str] = DMC_GYM_ID
     task: str | None = "reacher_easy"
     action_repeat: int = 2
 
@@ -81,23 +98,8 @@ class LfsDmcEnvConfig(LfsEnvConfig):
         self._set_features(spec.action_dim)
 
     @property
-    def package_name(self) -> str:
-        return __name__
-
-    @property
-    def gym_id(self) -> str:
-        return DMC_GYM_ID
-
-    @property
     def gym_kwargs(self) -> dict:
-        return {
-            "task": self.task,
-            "cameras": list(self.cameras),
-            "image_size": self.image_size,
-            "action_repeat": self.action_repeat,
-            "max_episode_steps": self.episode_length,
-            "rerun_path": self.rerun_path,
-        }
+        return {**super().gym_kwargs, "action_repeat": self.action_repeat}
 
     def recorded_settings(self) -> dict:
         return {**super().recorded_settings(), "action_repeat": self.action_repeat}
@@ -106,6 +108,7 @@ class LfsDmcEnvConfig(LfsEnvConfig):
 @EnvConfig.register_subclass("lfs_adroit")
 @dataclass
 class LfsAdroitEnvConfig(LfsEnvConfig):
+    GYM_ID: ClassVar[str] = ADROIT_GYM_ID
     task: str | None = "pen"
     cameras: list[str] = field(default_factory=lambda: ["fixed", "vil_camera"])  # near, far
     episode_length: int | None = None  # None: the task's mj_envs v0 limit (pen 100, relocate 200)
@@ -120,20 +123,3 @@ class LfsAdroitEnvConfig(LfsEnvConfig):
         self.features["agent_pos"] = PolicyFeature(type=FeatureType.STATE, shape=(spec.hand_dofs,))
         self.features_map["agent_pos"] = OBS_STATE
 
-    @property
-    def package_name(self) -> str:
-        return __name__
-
-    @property
-    def gym_id(self) -> str:
-        return ADROIT_GYM_ID
-
-    @property
-    def gym_kwargs(self) -> dict:
-        return {
-            "task": self.task,
-            "cameras": list(self.cameras),
-            "image_size": self.image_size,
-            "max_episode_steps": self.episode_length,
-            "rerun_path": self.rerun_path,
-        }
