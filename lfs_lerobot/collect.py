@@ -67,13 +67,14 @@ def rollout(env: gym.Env, oracle, seed: int) -> dict[str, np.ndarray]:
     obs, _ = env.reset(seed=seed)
     oracle.reset(sim)
     frames = {cam: [] for cam in obs["pixels"]}
-    states, actions, rewards, successes = [], [], [], []
+    states, env_states, actions, rewards, successes = [], [], [], [], []
     done = False
     while not done:
         for cam, img in obs["pixels"].items():
             frames[cam].append(img)
         if "agent_pos" in obs:
             states.append(obs["agent_pos"])
+        env_states.append(sim.state_vector())
         action = oracle.act(sim)
         obs, reward, terminated, truncated, info = env.step(action)
         actions.append(action)
@@ -83,6 +84,7 @@ def rollout(env: gym.Env, oracle, seed: int) -> dict[str, np.ndarray]:
     episode = {f"frames/{cam}": np.stack(f) for cam, f in frames.items()}
     if states:
         episode["state"] = np.asarray(states, np.float32)
+    episode["env_state"] = np.asarray(env_states, np.float32)
     episode.update(
         action=np.asarray(actions, np.float32),
         reward=np.asarray(rewards, np.float32),
@@ -164,13 +166,17 @@ def _prepare_staging(plan: CollectionPlan) -> None:
 
 
 def dataset_features(env_cfg: LfsEnvConfig, action_names: list[str],
-                     state_names: list[str] | None = None) -> dict[str, dict]:
+                     state_names: list[str] | None = None, env_state_size: int = 0) -> dict[str, dict]:
     image = {"dtype": "video", "shape": (env_cfg.image_size, env_cfg.image_size, 3),
              "names": ["height", "width", "channels"]}
     features = {f"observation.images.{cam}": dict(image) for cam in env_cfg.cameras}
     if state_names:  # the env's `agent_pos`, which lerobot-eval feeds the policy as observation.state
         features["observation.state"] = {"dtype": "float32", "shape": (len(state_names),),
                                          "names": state_names}
+    if env_state_size:  # the simulator's true state (LeRobot's privileged-state key): analysis only,
+        # e.g. the state-BC learnability check (bench/state_bc.py); the paper's policies never read it.
+        features["observation.environment_state"] = {
+            "dtype": "float32", "shape": (env_state_size,), "names": [f"s{i}" for i in range(env_state_size)]}
     features["action"] = {"dtype": "float32", "shape": (len(action_names),), "names": action_names}
     for key, dtype in (("next.reward", "float32"), ("next.done", "bool"), ("next.success", "bool")):
         features[key] = {"dtype": dtype, "shape": (1,), "names": None}
@@ -207,24 +213,28 @@ def _build_dataset(plan: CollectionPlan, summaries: list[dict[str, Any]], oracle
     env_cfg = make_env_config(plan.env)
     probe = make_env(env_cfg)
     action_names, state_names = _action_names(probe), _state_names(probe)
+    probe.reset(seed=plan.seed)
+    env_state_size = len(probe.unwrapped.state_vector())
     task = probe.unwrapped.task_description
     probe.close()
     building = plan.root.with_name(plan.root.name + ".building")
     shutil.rmtree(building, ignore_errors=True)
     dataset = LeRobotDataset.create(
         repo_id=f"lfs/{plan.preset}", fps=env_cfg.fps,
-        features=dataset_features(env_cfg, action_names, state_names),
+        features=dataset_features(env_cfg, action_names, state_names, env_state_size),
         root=building, robot_type=f"{env_cfg.type}_{env_cfg.task}", use_videos=True,
-        image_writer_threads=4,
+        streaming_encoding=True,  # frames go straight to the encoder: no PNG round trip (2.4x faster)
     )
     staging = _staging_dir(plan.root)
     for slot in tqdm(range(plan.episodes), desc="writing dataset", unit="episode"):
-        with np.load(staging / f"episode_{slot:06d}.npz") as episode:
+        with np.load(staging / f"episode_{slot:06d}.npz") as staged:
+            episode = {key: staged[key] for key in staged.files}  # each access would decompress again
             n = len(episode["action"])
             for t in range(n):
                 frame = {f"observation.images.{cam}": episode[f"frames/{cam}"][t] for cam in env_cfg.cameras}
                 if state_names:
                     frame["observation.state"] = episode["state"][t]
+                frame["observation.environment_state"] = episode["env_state"][t]
                 frame.update({
                     "action": episode["action"][t],
                     "next.reward": episode["reward"][t : t + 1],
@@ -265,8 +275,10 @@ def collect(plan: CollectionPlan) -> Path:
         raise ValueError(f"{plan.root} exists but is not a dataset made by `lerobot collect`; "
                          "pass root=<another folder> or delete it.")
     _prepare_staging(plan)
+    # Built once here before any worker starts: an oracle trained on first use (sac) trains once.
+    oracle_info = make_oracle(plan.oracle).describe()
     summaries = _collect_missing(plan)
-    _build_dataset(plan, summaries, make_oracle(plan.oracle).describe())
+    _build_dataset(plan, summaries, oracle_info)
     shutil.rmtree(_staging_dir(plan.root))
     meta = read_metadata(plan.root)
     print(f"Dataset written to {plan.root}: {plan.episodes} episodes, oracle mean return "

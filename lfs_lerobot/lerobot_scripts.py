@@ -21,4 +21,10 @@ def script_path(name: str) -> str:
 
 def run_script(name: str, args: list[str]) -> int:
     print(f"Equivalent LeRobot command:\n  {shlex.join([name, *args])}\n", flush=True)
-    return subprocess.run([script_path(name), *args]).returncode
+    process = subprocess.Popen([script_path(name), *args])
+    try:
+        return process.wait()
+    except KeyboardInterrupt:
+        # Ctrl-C reached the script too: let it shut down cleanly (lerobot-record finalizes the episodes
+        # saved so far and stops the robot) instead of killing it, as subprocess.run would.
+        return process.wait()

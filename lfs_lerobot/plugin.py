@@ -7,6 +7,9 @@ REGISTERING_MODULES = (
     "lfs_lerobot.policies.lfs.configuration_lfs",
     "lfs_lerobot.policies.pretrained.configuration_pretrained",
     "lfs_lerobot.envs.configuration_envs",
+    "lfs_lerobot.robot.configuration_xarm",
+    "lfs_lerobot.robot.teleop.configuration_teleop",
+    "lfs_lerobot.robot.sim.configuration_env",
 )
 
 

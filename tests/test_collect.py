@@ -21,6 +21,7 @@ from lfs_lerobot.collect import (
     rollout,
 )
 from lfs_lerobot.oracles import make_oracle
+from lfs_lerobot.presets import load_preset, preset_names
 
 
 def load(root):
@@ -54,15 +55,20 @@ def test_collection_is_deterministic():
         np.testing.assert_array_equal(first[key], second[key])
 
 
-def test_eval_env_renders_the_frames_the_dataset_recorded():
+DMC_PRESETS = [n for n in preset_names("dataset") if load_preset("dataset", n)["env"]["type"] == "lfs_dmc"]
+
+
+@pytest.mark.parametrize("preset", DMC_PRESETS)
+def test_eval_env_renders_the_frames_the_dataset_recorded(preset):
     """LeRobot's make_env (what lerobot-eval uses) must see exactly the collection's frames."""
-    plan = reacher_plan(None)
-    env_cfg = make_env_config(plan.env)
-    episode = rollout(make_env(env_cfg), make_oracle(plan.oracle), seed=0)
+    spec = load_preset("dataset", preset)
+    env_cfg = make_env_config({**spec["env"], "image_size": 32, "episode_length": 4})
+    episode = rollout(make_env(env_cfg), make_oracle(spec["oracle"]), seed=0)
+    camera = env_cfg.cameras[0]
     vec = lerobot_make_env(env_cfg, n_envs=1)["lfs_dmc"][0]
     obs, _ = vec.reset(seed=[0])
     for t in range(4):
-        np.testing.assert_array_equal(obs["pixels"]["fixed"][0], episode["frames/fixed"][t])
+        np.testing.assert_array_equal(obs["pixels"][camera][0], episode["frames/" + camera][t])
         obs, *_ = vec.step(episode["action"][t : t + 1])
     vec.close()
 

@@ -32,6 +32,14 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
 
     name = values["dataset"]
     preset = load_preset("dataset", name)
+    if "oracle" not in preset:
+        record = preset.get("record", {})
+        task = preset.get("env", {}).get("task", "reach")
+        raise PresetError(
+            f"Dataset preset '{name}' has no oracle: it is recorded by teleoperation. Record it with "
+            f"`lerobot record robot={record.get('robot', 'xarm7_sim')} task={task} "
+            f"teleop={record.get('teleop', 'scripted')} episodes={record.get('episodes', 10)}` "
+            "(robot=xarm7 with teleop=keyboard_ee, gamepad or spacemouse on the real arm).")
     options = preset.get("collect", {})
     episodes = as_int(values, "episodes", options.get("episodes", 100))
     if episodes < 1:

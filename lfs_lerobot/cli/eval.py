@@ -1,4 +1,5 @@
-"""`lerobot eval policy=<run dir> [dataset=<preset>] episodes=N [viz=FILE.rrd]`."""
+"""`lerobot eval policy=<run dir> [dataset=<preset>] episodes=N [viz=FILE.rrd]`, or on the xArm / its twin:
+`lerobot eval policy=<run dir> robot=xarm7|xarm7_sim task=reach|pick trials=N`."""
 
 from __future__ import annotations
 
@@ -15,19 +16,25 @@ from lfs_lerobot.presets import PresetError
 
 COMMAND = Command(
     name="eval",
-    summary="Evaluate a trained policy with `lerobot-eval` in the simulator its dataset was recorded in.",
+    summary="Evaluate a trained policy with `lerobot-eval` in the simulator its dataset was recorded in; "
+    "with robot=, run it for trials= trials on the xArm (robot=xarm7) or its twin (robot=xarm7_sim; "
+    "policy=scripted evaluates the twin's scripted demonstrator).",
     keys={
         "policy": "a run folder of `lerobot train`, or a pretrained_model folder",
         "dataset": "dataset preset whose recorded env to use (default: the one the policy trained on)",
         "root": "dataset folder (with dataset=)",
         "image_size": "with dataset=: select the dataset collected at this frame size",
-        "episode_length": "with dataset=: select the dataset collected with this episode length",
+        "episode_length": "with dataset=: select the dataset collected with this episode length; "
+                          "with robot=: commands per trial (default 50)",
         "episodes": "evaluation episodes (default 10)",
         "batch_size": "parallel envs (default: min(episodes, cores); 1 with viz=)",
         "seed": "seed of the first evaluation episode (default 1000, LeRobot's)",
         "output_dir": "where eval_info.json and videos go (default: <run>/eval_<episodes>ep)",
         "device": "cpu, cuda or mps",
         "viz": "write every evaluation episode to this Rerun .rrd file",
+        "robot": "robot preset: evaluate on the arm (xarm7) or its twin (xarm7_sim) instead of lerobot-eval",
+        "task": "with robot=: reach or pick",
+        "trials": "with robot=: trials (default 20)",
     },
     required=("policy",),
     passthrough="lerobot-eval",
@@ -57,7 +64,9 @@ def recorded_env(values: dict[str, str], model_dir: Path) -> dict:
     train_config = model_dir / "train_config.json"
     env = json.loads(train_config.read_text()).get("env") if train_config.is_file() else None
     if not env:
-        raise PresetError(f"{model_dir} does not say which env it was trained with; pass dataset=<preset>.")
+        raise PresetError(f"{model_dir} does not say which env it was trained with (a dataset recorded on "
+                          "the real arm has no simulator); pass dataset=<preset>, or evaluate on the robot: "
+                          f"`lerobot eval policy={model_dir} robot=xarm7 task=reach|pick`.")
     from lerobot.envs.configs import EnvConfig
 
     return draccus.decode(EnvConfig, env).recorded_settings()
@@ -82,7 +91,63 @@ def lerobot_eval_args(values: dict[str, str]) -> list[str]:
     return args
 
 
+def run_on_robot(values: dict[str, str]) -> int:
+    """N trials on the arm or the twin (lfs_lerobot/robot/evaluate.py); results JSON in the run folder."""
+    from lfs_lerobot.robot.evaluate import (
+        PolicyAgent,
+        ScriptedAgent,
+        format_table,
+        run_trials,
+        summarize,
+        write_report,
+    )
+    from lfs_lerobot.robot.robot_preset import make_robot_config, robot_fields
+
+    if "task" not in values:
+        raise PresetError("robot= needs task=reach or task=pick.")
+    trials = as_int(values, "trials", 20)
+    if trials < 1:
+        raise PresetError(f"trials={trials}: need at least 1 trial.")
+    scripted = values["policy"] == "scripted"
+    model_dir = None if scripted else pretrained_dir(values["policy"])
+    overrides = {}
+    if model_dir is not None:  # frames at the size the policy was trained on
+        inputs = json.loads((model_dir / "config.json").read_text()).get("input_features", {})
+        sides = [f["shape"][-1] for k, f in inputs.items() if k.startswith("observation.images.")]
+        overrides["image_size"] = as_int(values, "image_size", sides[0] if sides else None)
+    elif "image_size" in values:
+        overrides["image_size"] = as_int(values, "image_size")
+    fields = robot_fields(values["robot"], values["task"], {k: v for k, v in overrides.items() if v})
+    if "episode_length" in values and fields["type"] == "xarm_sim":
+        fields["episode_length"] = as_int(values, "episode_length")
+    config = make_robot_config(fields)
+    if scripted and config.type != "xarm_sim":
+        raise PresetError("policy=scripted is the twin's privileged demonstrator; use robot=xarm7_sim.")
+    default_dir = Path("runs/scripted") if scripted else run_folder(model_dir)
+    name = f"robot_eval_{values['robot']}_{values['task']}.json"
+    output = Path(values.get("output_dir", default_dir)) / name
+    from lerobot.robots.utils import make_robot_from_config
+
+    robot = make_robot_from_config(config)
+    robot.connect()
+    try:
+        agent = ScriptedAgent(robot) if scripted else PolicyAgent(model_dir, config.task, config.camera_name,
+                                                                  values.get("device"))
+        length = getattr(config, "episode_length", None) or as_int(values, "episode_length", 50)
+        results = run_trials(robot, agent, trials, length, seed=as_int(values, "seed", 1000))
+    finally:
+        robot.disconnect()
+    report = summarize(results, {"robot": values["robot"], "task": config.task, "policy": values["policy"],
+                                 "episode_length": length})
+    print("\n" + format_table(report) + f"\n\nResults: {write_report(report, output)}")
+    return 0
+
+
 def run(values: dict[str, str], passthrough: list[str]) -> int:
+    if "robot" in values:
+        if passthrough:
+            raise PresetError("robot= evaluates through the Robot API, not lerobot-eval: no --flags.")
+        return run_on_robot(values)
     args = lerobot_eval_args(values)
     code = run_script("lerobot-eval", args + passthrough)
     output_dir = next(a.split("=", 1)[1] for a in args if a.startswith("--output_dir="))

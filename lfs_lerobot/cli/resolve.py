@@ -51,6 +51,11 @@ class DatasetRef:
 
 def collect_command(name: str, values: dict[str, str]) -> str:
     extra = "".join(f" {k}={values[k]}" for k in (*ENV_OVERRIDES, "root") if k in values)
+    preset = load_preset("dataset", name)
+    if "record" in preset:  # teleoperated (the xArm): recorded, not collected
+        record = preset["record"]
+        return (f"lerobot record robot={record.get('robot', 'xarm7_sim')} task={preset['env']['task']} "
+                f"teleop={record.get('teleop', 'scripted')} episodes={record.get('episodes', 10)}{extra}")
     return f"lerobot collect dataset={name}{extra}"
 
 

@@ -70,8 +70,8 @@ def encoder_overrides(policy_type: str, values: dict[str, str]) -> dict[str, obj
 
 
 def env_flags(dataset: DatasetRef) -> list[str]:
-    """The evaluation env, rebuilt from the settings the dataset recorded."""
-    return [f"--env.{key}={flag_value(value)}" for key, value in dataset.metadata["env"].items()]
+    """The evaluation env, rebuilt from the settings the dataset recorded (none: recorded on a real robot)."""
+    return [f"--env.{key}={flag_value(value)}" for key, value in (dataset.metadata["env"] or {}).items()]
 
 
 def eval_flags(episodes: int) -> list[str]:
@@ -84,13 +84,18 @@ class TrainPlan:
     def __init__(self, values: dict[str, str]):
         preset = load_preset("policy", values["policy"])
         self.dataset = resolve_dataset(values)
-        self.eval_preset = load_preset("dataset", self.dataset.name).get("eval", {})
-        self.train = {**preset.get("train", {})}
+        dataset_preset = load_preset("dataset", self.dataset.name)
+        self.eval_preset = dataset_preset.get("eval", {})
+        # A dataset preset may adjust the policy and training (the xArm sets: 1 frame, 1 epoch).
+        self.train = {**preset.get("train", {}), **dataset_preset.get("train", {})}
         for key in ("batch_size", "num_workers", "epochs", "eval_every_epochs"):
             self.train[key] = as_int(values, key, self.train.get(key))
         self.protocol = values.get("protocol", self.train.pop("protocol", "final"))
         if self.protocol not in PROTOCOLS:
             raise PresetError(f"protocol={self.protocol}: valid protocols are {', '.join(PROTOCOLS)}.")
+        self.has_env = bool(self.dataset.metadata.get("env"))  # none for data recorded on the real arm
+        if not self.has_env:
+            self.protocol = "final"
         frames = sum(e["length"] for e in self.dataset.metadata["episodes"])
         self.steps_per_epoch = frames / self.train["batch_size"]
         epochs, every = self.train.pop("epochs"), self.train.pop("eval_every_epochs", None) or 2
@@ -104,7 +109,7 @@ class TrainPlan:
             self.steps = evaluations * self.eval_every
         self.eval_episodes = as_int(values, "eval_episodes", self.eval_preset.get("episodes", 10))
         self.seed = as_int(values, "seed", 1000)
-        self.policy = dict(preset["policy"])
+        self.policy = {**preset["policy"], **dataset_preset.get("policy", {})}
         self.policy.update(encoder_overrides(self.policy["type"], values))
         marker = "-random-weights" if self.policy.get("random_weights") else ""
         self.output_dir = Path(values.get("output_dir", f"runs/{values['policy']}{marker}-{self.dataset.name}"
@@ -121,10 +126,10 @@ class TrainPlan:
         args += [f"--policy.{POLICY_KEYS[k]}={self.values[k]}" for k in POLICY_KEYS if k in self.values]
         args += ["--policy.push_to_hub=false", f"--dataset.repo_id={self.dataset.repo_id}",
                  f"--dataset.root={self.dataset.root}"]
-        args += env_flags(self.dataset) + eval_flags(self.eval_episodes)
+        args += env_flags(self.dataset) + (eval_flags(self.eval_episodes) if self.has_env else [])
         args += [f"--{k}={flag_value(v)}" for k, v in self.train.items()]
         # protocol=paper evaluates the saved checkpoints afterwards; final evaluates in the loop.
-        in_loop_eval = self.steps if self.protocol == "final" else 0
+        in_loop_eval = self.steps if self.protocol == "final" and self.has_env else 0
         args += [f"--steps={self.steps}", f"--seed={self.seed}", f"--output_dir={self.output_dir}",
                  f"--env_eval_freq={in_loop_eval}", f"--save_freq={self.eval_every}",
                  f"--log_freq={max(1, min(200, self.steps // 10))}", "--wandb.enable=false"]
@@ -143,6 +148,10 @@ def lerobot_train_args(values: dict[str, str]) -> list[str]:
 def run(values: dict[str, str], passthrough: list[str]) -> int:
     plan = TrainPlan(values)
     code = run_script("lerobot-train", plan.lerobot_train_args() + passthrough)
+    if code == 0 and not plan.has_env:
+        task = plan.dataset.metadata.get("task", "reach")
+        print(f"\nRecorded on a real robot, so no simulator evaluation; evaluate on the arm with:\n"
+              f"  lerobot eval policy={plan.output_dir} robot=xarm7 task={task}")
     if code != 0 or plan.protocol != "paper":
         return code
     from lfs_lerobot.protocol import run_protocol

@@ -86,6 +86,20 @@ class DmcEnv(gym.Env):
         """The live simulator state: for privileged oracles only, never for policies."""
         return self._env.physics
 
+    @property
+    def physics_steps_per_control(self) -> int:
+        return self._env._n_sub_steps
+
+    @property
+    def physics_steps_per_action(self) -> int:
+        """MuJoCo steps that one `step()` advances: action repeat x dm_control's substeps."""
+        return self.action_repeat * self._env._n_sub_steps
+
+    def state_vector(self) -> np.ndarray:
+        """dm_control's own state observation, flattened: for oracles and analysis, never for policies."""
+        observation = self._env.task.get_observation(self.physics)
+        return np.concatenate([np.ravel(v) for v in observation.values()]).astype(np.float32)
+
     def render_cameras(self) -> dict[str, np.ndarray]:
         # dm_control returns a flipped view; hand out plain arrays.
         size = self.image_size

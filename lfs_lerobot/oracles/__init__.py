@@ -23,9 +23,12 @@ class Oracle(Protocol):
 
 def make_oracle(spec: dict[str, Any]) -> Oracle:
     from lfs_lerobot.oracles.dapg import DapgOracle
+    from lfs_lerobot.oracles.mppi import MppiOracle
     from lfs_lerobot.oracles.reacher import ReacherJacobianOracle
+    from lfs_lerobot.oracles.sac import SacOracle
 
-    kinds = {"reacher_jacobian": ReacherJacobianOracle, "dapg": DapgOracle}
+    kinds = {"reacher_jacobian": ReacherJacobianOracle, "dapg": DapgOracle, "mppi": MppiOracle,
+             "sac": SacOracle}
     params = dict(spec)
     kind = params.pop("kind", None)
     if kind not in kinds:

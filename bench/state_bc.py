@@ -1,0 +1,55 @@
+"""Learnability of oracle demonstrations: state-BC return vs the oracle's, one row per dataset.
+
+    .venv/bin/python bench/state_bc.py ROOT [ROOT ...] [--episodes 10] [--steps 3000]
+
+ROOT: datasets made by `lerobot collect` (they record `observation.environment_state`). The clone
+is an MLP on the true state (lfs_lerobot/oracles/learnability.py) evaluated on seeds 1000.., the
+oracle's figures are the dataset's own (its collection seeds). Goal: clone >= 80% of the oracle.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("roots", nargs="+", type=Path)
+    parser.add_argument("--episodes", type=int, default=10)
+    parser.add_argument("--steps", type=int, default=3000)
+    parser.add_argument("--json", type=Path, help="also write the rows here")
+    args = parser.parse_args()
+
+    from lfs_lerobot.collect import read_metadata
+    from lfs_lerobot.oracles.learnability import state_bc_check
+
+    rows = []
+    for root in args.roots:
+        result = state_bc_check(root, episodes=args.episodes, steps=args.steps)
+        meta = read_metadata(root)
+        rows.append({"dataset": meta["preset"], "demos": len(meta["episodes"]),
+                     "oracle_return": result.oracle_return, "oracle_success": result.oracle_success,
+                     "seconds_per_episode": meta["seconds_per_episode"], "bc_return": result.bc_return,
+                     "bc_success": result.bc_success, "bc_episodes": result.episodes,
+                     "ratio": result.return_ratio})
+    print("\n| dataset | demos | oracle return | oracle success | s / episode | state-BC return "
+          "| state-BC success | BC / oracle |\n|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['dataset']} | {r['demos']} | {r['oracle_return']:.1f} "
+              f"| {100 * r['oracle_success']:.0f}% "
+              f"| {r['seconds_per_episode']:.1f} | {r['bc_return']:.1f} | {100 * r['bc_success']:.0f}% "
+              f"| {100 * r['ratio']:.0f}% |")
+    if args.json:
+        args.json.write_text(json.dumps(rows, indent=2))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,27 @@
+# DMControl walker-stand (paper: 100 oracle demos, camera 0, RGB only, no proprioception).
+description: "DMControl walker stand: stand up and stay upright; camera 0 ('side'), 256x256 RGB, action repeat 2"
+env:                      # fields of the LeRobot EnvConfig `lfs_dmc` (--env.<key>)
+  type: lfs_dmc
+  task: walker_stand
+  cameras: [side]          # camera id 0 of walker.xml
+  image_size: 256
+  action_repeat: 2        # as in DrQ-v2; rewards are summed over the repeat (returns stay 0-1000)
+  episode_length: 500     # policy steps: 1000 simulator-control steps / action_repeat
+oracle:                   # privileged planner on the true MuJoCo state (lfs_lerobot/oracles/mppi.py)
+  kind: mppi
+  task: walker_stand
+  samples: 32
+  horizon: 15              # decisions (30 control steps, 0.75 s)
+  sigma: 0.4
+  knots: 0
+  shaping: 0.0
+  temperature: 0.1        # softmax(score / (temperature * std(score)))
+  seed: 0                 # noise generator, reseeded every episode: collection is deterministic
+collect:
+  episodes: 100
+  seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)
+  keep_only_successful: false
+eval:
+  episodes: 10            # the paper's DMC protocol, on fixed seeds 1000..1009
+  metric: return          # DMControl: return (Adroit: success)
+  max_return: 1000        # normalized return = return / 1000

@@ -1,0 +1,181 @@
+"""`lerobot record robot=<preset> task=reach|pick teleop=<name> episodes=N [root=DIR] [push=false]`.
+
+Wraps `lerobot-record` for the xArm and its twin: the dataset goes to `$HF_LEROBOT_HOME/lfs/xarm_<task>`
+(the `xarm_<task>` dataset preset's folder) unless `root=`; nothing is pushed to the Hub unless
+`push=true`. `episodes=` is the total wanted: when the folder already holds episodes (an interrupted
+or earlier recording) the same command resumes with `--resume=true` and records only the rest, so no
+saved episode is lost. Afterwards `meta/lfs_lerobot.json` records what `lerobot train` needs.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+from typing import Any
+
+from lfs_lerobot.cli.args import Command, as_bool, as_int
+from lfs_lerobot.cli.resolve import default_root, env_settings
+from lfs_lerobot.lerobot_scripts import run_script
+from lfs_lerobot.presets import PresetError, load_preset
+
+TELEOPS = ("keyboard_ee", "gamepad", "spacemouse", "scripted")
+
+COMMAND = Command(
+    name="record",
+    summary="Record teleoperated xArm episodes (the arm, robot=xarm7, or its twin, robot=xarm7_sim) into a "
+    "LeRobot dataset with `lerobot-record`; run the same command again to resume an interrupted recording.",
+    keys={
+        "robot": "robot preset (default: the dataset preset's, xarm7_sim)",
+        "task": "reach or pick",
+        "teleop": f"{', '.join(TELEOPS)} (default: scripted on the twin, keyboard_ee on the arm)",
+        "episodes": "total episodes wanted in the dataset (default: the dataset preset's, 10 / 20)",
+        "root": "dataset folder (default: $HF_LEROBOT_HOME/lfs/xarm_<task>[-overrides])",
+        "push": "true: push the dataset to the Hub when done (needs repo_id=)",
+        "repo_id": "Hub dataset id with push=true (default lfs/xarm_<task>)",
+        "image_size": "square frame side in pixels (default: the preset's)",
+        "episode_length": "commands per episode (default: the preset's, 50)",
+        "reset_time_s": "seconds between episodes to reset the scene (default: the robot preset's)",
+    },
+    required=("task",),
+    passthrough="lerobot-record",
+)
+
+
+def recorded_episodes(root: Path) -> int | None:
+    """Episodes saved in a LeRobot dataset folder; None when there is no dataset there."""
+    info = root / "meta" / "info.json"
+    return int(json.loads(info.read_text()).get("total_episodes", 0)) if info.is_file() else None
+
+
+class RecordPlan:
+    def __init__(self, values: dict[str, str]):
+        task = values["task"]
+        self.dataset = f"xarm_{task}"
+        try:
+            preset = load_preset("dataset", self.dataset)
+        except PresetError:
+            raise PresetError(f"task={task}: valid tasks are reach, pick.") from None
+        options = preset.get("record", {})
+        from lfs_lerobot.robot.robot_preset import robot_fields
+
+        self.robot = values.get("robot", options.get("robot", "xarm7_sim"))
+        self.env = env_settings(self.dataset, values)
+        overrides: dict[str, Any] = {"image_size": self.env["image_size"]}
+        self.fields = robot_fields(self.robot, task)
+        self.twin = self.fields["type"] == "xarm_sim"
+        if self.twin:
+            overrides["episode_length"] = self.env["episode_length"]
+        self.fields.update(overrides)
+        self.teleop = values.get("teleop", options.get("teleop", "scripted") if self.twin else "keyboard_ee")
+        if self.teleop not in TELEOPS:
+            raise PresetError(f"teleop={self.teleop}: valid teleoperators are {', '.join(TELEOPS)}.")
+        if self.teleop == "scripted" and not self.twin:
+            raise PresetError(
+                "teleop=scripted reads the twin's privileged state; on the real arm use "
+                "keyboard_ee, gamepad or spacemouse."
+            )
+        self.task = task
+        self.episodes = as_int(values, "episodes", options.get("episodes", 10))
+        if self.episodes < 1:
+            raise PresetError(f"episodes={self.episodes}: need at least 1 episode.")
+        self.root = Path(values["root"]) if "root" in values else default_root(self.dataset, values)
+        self.push = as_bool(values, "push", False)
+        self.repo_id = values.get("repo_id", f"lfs/{self.dataset}")
+        robot_preset = load_preset("robot", self.robot)
+        self.reset_time_s = float(
+            values.get("reset_time_s", robot_preset.get("record", {}).get("reset_time_s", 0))
+        )
+        self.existing = recorded_episodes(self.root)
+        if self.root.exists() and self.existing is None:
+            raise PresetError(
+                f"{self.root} exists but is not a LeRobot dataset; pass root=<another folder> or delete it."
+            )
+
+    def lerobot_record_args(self) -> list[str]:
+        from lfs_lerobot.robot.features import TASK_DESCRIPTIONS
+        from lfs_lerobot.robot.robot_preset import robot_flags
+
+        fields = dict(self.fields)
+        resume = bool(self.existing)
+        if self.twin:  # new scenes on resume, not the saved episodes' scenes again
+            fields["seed"] = int(fields.get("seed", 0)) + (self.existing or 0)
+        fps = int(fields.get("fps", 10))
+        args = robot_flags(fields) + [f"--teleop.type={self.teleop}"]
+        if self.teleop == "scripted":
+            args.append(f"--teleop.seed={self.existing or 0}")
+        args += [
+            f"--dataset.repo_id={self.repo_id}",
+            f"--dataset.root={self.root}",
+            f"--dataset.single_task={TASK_DESCRIPTIONS[self.task]}",
+            f"--dataset.fps={fps}",
+            f"--dataset.episode_time_s={self.env['episode_length'] / fps:g}",
+            f"--dataset.reset_time_s={self.reset_time_s:g}",
+            f"--dataset.num_episodes={self.episodes - (self.existing or 0)}",
+            f"--dataset.push_to_hub={str(self.push).lower()}",
+            "--dataset.no_stamp=true",
+            "--play_sounds=false",
+            "--display_data=false",
+        ]
+        return args + (["--resume=true"] if resume else [])
+
+    def env_record(self) -> dict[str, Any] | None:
+        """The evaluation env for `lerobot train` / `lerobot eval`: the twin, when the data came from it."""
+        return {**self.env, "robot": self.robot} if self.twin else None
+
+
+def write_metadata(plan: RecordPlan) -> dict[str, Any]:
+    from lerobot.datasets import LeRobotDatasetMetadata
+
+    from lfs_lerobot.collect import METADATA_FILE
+
+    meta = LeRobotDatasetMetadata(plan.repo_id, root=plan.root)
+    lengths = [int(n) for n in meta.episodes["length"]]
+    metadata = {
+        "preset": plan.dataset,
+        "task": plan.task,
+        "env": plan.env_record(),
+        "robot": plan.robot,
+        "robot_type": meta.robot_type,
+        "teleop": plan.teleop,
+        "recorded_with": "lerobot-record",
+        "fps": meta.fps,
+        "episodes": [{"episode": i, "length": n} for i, n in enumerate(lengths)],
+        "settings": {"robot": plan.fields, "teleop": plan.teleop},
+    }
+    (plan.root / METADATA_FILE).write_text(json.dumps(metadata, indent=2))
+    return metadata
+
+
+def run(values: dict[str, str], passthrough: list[str]) -> int:
+    plan = RecordPlan(values)
+    if plan.existing == 0:  # created, then stopped before the first episode was saved: nothing to keep
+        shutil.rmtree(plan.root)
+        plan.existing = None
+    if plan.existing and plan.existing >= plan.episodes:
+        print(
+            f"{plan.root} already holds {plan.existing} episodes (episodes={plan.episodes}); "
+            "nothing to record."
+        )
+    else:
+        if plan.existing:
+            print(
+                f"Resuming: {plan.root} holds {plan.existing} episodes; recording "
+                f"{plan.episodes - plan.existing} more."
+            )
+        code = run_script("lerobot-record", plan.lerobot_record_args() + passthrough)
+        if recorded_episodes(plan.root) in (None, 0):
+            return code or 1
+        if code != 0:
+            print(
+                f"lerobot-record stopped (exit code {code}); the saved episodes are kept: run the same "
+                "command again to record the rest."
+            )
+            write_metadata(plan)
+            return code
+    metadata = write_metadata(plan)
+    print(
+        f"\nDataset at {plan.root}: {len(metadata['episodes'])} episodes. Train on it with:\n  lerobot train "
+        f"policy=lfs_aug dataset={plan.dataset}" + (f" root={plan.root}" if "root" in values else "")
+    )
+    return 0

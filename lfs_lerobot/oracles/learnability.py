@@ -1,0 +1,109 @@
+"""Are an oracle's demonstrations learnable? Behaviour-clone them from the true state and compare.
+
+A small MLP is trained by MSE on (`observation.environment_state`, `action`) pairs of a collected
+dataset and run closed-loop in the dataset's own env on the true state (no rendering). A planner's
+noisy actions can make demos hard to clone; the project asks for at least 80% of the oracle's
+return (or success rate) before the demos are used for visual BC.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+from tqdm import tqdm
+
+ENV_STATE = "observation.environment_state"
+
+
+@dataclass
+class StateBcResult:
+    oracle_return: float
+    oracle_success: float
+    bc_return: float
+    bc_success: float
+    episodes: int
+    train_samples: int
+
+    @property
+    def return_ratio(self) -> float:
+        return self.bc_return / self.oracle_return if self.oracle_return else float("nan")
+
+
+def load_state_action(root: Path) -> tuple[np.ndarray, np.ndarray]:
+    """(states, actions) of every frame, read from the dataset's parquet files (no video decoding)."""
+    from lerobot.datasets import LeRobotDataset
+
+    dataset = LeRobotDataset("lfs/state_bc", root=root)
+    if ENV_STATE not in dataset.meta.features:
+        raise ValueError(f"{root} has no {ENV_STATE} feature: collect it again with this version of "
+                         "`lerobot collect` (older datasets did not record the simulator state).")
+    columns = dataset.hf_dataset.with_format("numpy")
+    return np.stack(columns[ENV_STATE]).astype(np.float32), np.stack(columns["action"]).astype(np.float32)
+
+
+class StatePolicy(nn.Module):
+    def __init__(self, states: np.ndarray, action_dim: int, hidden: int = 256):
+        super().__init__()
+        self.register_buffer("mean", torch.as_tensor(states.mean(0)))
+        self.register_buffer("std", torch.as_tensor(states.std(0) + 1e-6))
+        self.net = nn.Sequential(nn.Linear(states.shape[1], hidden), nn.ReLU(), nn.Linear(hidden, hidden),
+                                 nn.ReLU(), nn.Linear(hidden, action_dim), nn.Tanh())
+
+    def forward(self, states: torch.Tensor) -> torch.Tensor:
+        return self.net((states - self.mean) / self.std)
+
+
+def train_state_policy(states: np.ndarray, actions: np.ndarray, steps: int = 3000, batch_size: int = 256,
+                       lr: float = 1e-3, seed: int = 0) -> StatePolicy:
+    torch.manual_seed(seed)
+    policy = StatePolicy(states, actions.shape[1])
+    optimizer = torch.optim.Adam(policy.parameters(), lr=lr)
+    x, y = torch.as_tensor(states), torch.as_tensor(actions)
+    generator = torch.Generator().manual_seed(seed)
+    for _ in tqdm(range(steps), desc="state BC", unit="step", leave=False):
+        index = torch.randint(len(x), (batch_size,), generator=generator)
+        loss = nn.functional.mse_loss(policy(x[index]), y[index])
+        optimizer.zero_grad()
+        loss.backward()
+        optimizer.step()
+    return policy.eval()
+
+
+def evaluate_state_policy(policy: StatePolicy, env_settings: dict, episodes: int,
+                          first_seed: int = 1000) -> tuple[float, float]:
+    """Mean return and success rate over `episodes` seeds, acting on the true state."""
+    from lfs_lerobot.collect import make_env, make_env_config
+
+    env = make_env(make_env_config({**env_settings, "cameras": []}))  # state only: nothing to render
+    returns, successes = [], []
+    for i in range(episodes):
+        env.reset(seed=first_seed + i)
+        total, success, done = 0.0, False, False
+        while not done:
+            with torch.no_grad():
+                action = policy(torch.as_tensor(env.unwrapped.state_vector())[None])[0].numpy()
+            _, reward, terminated, truncated, info = env.step(action)
+            total += reward
+            success |= bool(info.get("is_success", False))
+            done = terminated or truncated
+        returns.append(total)
+        successes.append(success)
+    env.close()
+    return float(np.mean(returns)), float(np.mean(successes))
+
+
+def state_bc_check(root: Path, episodes: int = 10, steps: int = 3000, seed: int = 0) -> StateBcResult:
+    from lfs_lerobot.collect import read_metadata
+
+    metadata = read_metadata(root)
+    if metadata is None:
+        raise ValueError(f"{root} is not a dataset made by `lerobot collect`.")
+    states, actions = load_state_action(root)
+    policy = train_state_policy(states, actions, steps=steps, seed=seed)
+    bc_return, bc_success = evaluate_state_policy(policy, metadata["env"], episodes)
+    return StateBcResult(metadata["mean_return"], metadata["success_rate"], bc_return, bc_success,
+                         episodes, len(states))

@@ -1,0 +1,171 @@
+"""A state-based RL expert: soft actor-critic trained here on the simulator's true state.
+
+For tasks where planning falls short (finger-spin's sparse velocity threshold), the oracle is a
+SAC policy trained on `state_vector()` of the same env the dataset uses (same action repeat).
+Training runs once, on first use, and the weights are cached under
+`$HF_LEROBOT_HOME/lfs/oracles/sac/` keyed by every setting that shapes them; demonstrations use the
+policy's deterministic (mean) action. Hyper-parameters are SAC's usual ones (Haarnoja et al. 2018).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+from tqdm import tqdm
+
+
+def _mlp(inputs: int, outputs: int, hidden: int = 256) -> nn.Sequential:
+    return nn.Sequential(nn.Linear(inputs, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU(),
+                         nn.Linear(hidden, outputs))
+
+
+class Actor(nn.Module):
+    def __init__(self, state_dim: int, action_dim: int):
+        super().__init__()
+        self.net = _mlp(state_dim, 2 * action_dim)
+
+    def forward(self, state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        mean, log_std = self.net(state).chunk(2, dim=-1)
+        return mean, log_std.clamp(-5.0, 2.0)
+
+    def sample(self, state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        mean, log_std = self(state)
+        normal = torch.distributions.Normal(mean, log_std.exp())
+        raw = normal.rsample()
+        action = torch.tanh(raw)
+        log_prob = (normal.log_prob(raw) - torch.log(1 - action.pow(2) + 1e-6)).sum(-1)
+        return action, log_prob
+
+    def act(self, state: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            return torch.tanh(self(torch.as_tensor(state, dtype=torch.float32)[None])[0])[0].numpy()
+
+
+def train_sac(env, steps: int, seed: int, start_steps: int = 5000, batch_size: int = 256,
+              gamma: float = 0.99, tau: float = 0.005, lr: float = 3e-4) -> Actor:
+    """SAC with twin critics and a learned temperature, one update per env step."""
+    torch.manual_seed(seed)
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    state = env.state_vector()
+    state_dim, action_dim = len(state), env.action_space.shape[0]
+    actor = Actor(state_dim, action_dim)
+    critics = nn.ModuleList([_mlp(state_dim + action_dim, 1) for _ in range(2)])
+    targets = nn.ModuleList([_mlp(state_dim + action_dim, 1) for _ in range(2)])
+    targets.load_state_dict(critics.state_dict())
+    log_alpha = torch.zeros(1, requires_grad=True)
+    optimizers = [torch.optim.Adam(m, lr=lr) for m in (actor.parameters(), critics.parameters(), [log_alpha])]
+    buffer = {"s": np.zeros((steps, state_dim), np.float32), "a": np.zeros((steps, action_dim), np.float32),
+              "r": np.zeros(steps, np.float32), "s2": np.zeros((steps, state_dim), np.float32),
+              "done": np.zeros(steps, np.float32)}
+    episode, returns = 0.0, []
+    bar = tqdm(range(steps), desc="training SAC oracle", unit="step")
+    for t in bar:
+        action = rng.uniform(-1, 1, action_dim) if t < start_steps else actor.sample(
+            torch.as_tensor(state)[None])[0][0].detach().numpy()
+        _, reward, terminated, truncated, _ = env.step(action)
+        next_state = env.state_vector()
+        for key, value in zip(("s", "a", "r", "s2", "done"), (state, action, reward, next_state, terminated),
+                              strict=True):
+            buffer[key][t] = value
+        state, episode = next_state, episode + reward
+        if terminated or truncated:
+            returns.append(episode)
+            bar.set_postfix(episode_return=f"{episode:.0f}")
+            env.reset(seed=int(rng.integers(2**31)))
+            state, episode = env.state_vector(), 0.0
+        if t >= start_steps:
+            batch = rng.integers(t + 1, size=batch_size)
+            _update(actor, critics, targets, log_alpha, optimizers, buffer, batch, gamma, tau,
+                    -float(action_dim))
+    return actor.eval()
+
+
+def _update(actor, critics, targets, log_alpha, optimizers, buffer, index, gamma, tau, target_entropy):
+    s, a, r, s2, done = (torch.as_tensor(buffer[k][index]) for k in ("s", "a", "r", "s2", "done"))
+    alpha = log_alpha.exp().detach()
+    with torch.no_grad():
+        a2, log_p2 = actor.sample(s2)
+        q2 = torch.min(*[q(torch.cat([s2, a2], -1)).squeeze(-1) for q in targets])
+        backup = r + gamma * (1 - done) * (q2 - alpha * log_p2)
+    critic_loss = sum(((q(torch.cat([s, a], -1)).squeeze(-1) - backup) ** 2).mean() for q in critics)
+    actor_opt, critic_opt, alpha_opt = optimizers
+    critic_opt.zero_grad()
+    critic_loss.backward()
+    critic_opt.step()
+    new_a, log_p = actor.sample(s)
+    q_new = torch.min(*[q(torch.cat([s, new_a], -1)).squeeze(-1) for q in critics])
+    actor_loss = (alpha * log_p - q_new).mean()
+    actor_opt.zero_grad()
+    actor_loss.backward()
+    actor_opt.step()
+    alpha_loss = -(log_alpha * (log_p.detach() + target_entropy)).mean()
+    alpha_opt.zero_grad()
+    alpha_loss.backward()
+    alpha_opt.step()
+    with torch.no_grad():
+        for target, critic in zip(targets.parameters(), critics.parameters(), strict=True):
+            target.lerp_(critic, tau)
+
+
+class SacOracle:
+    version = "1"
+
+    def __init__(self, task: str, steps: int = 100_000, seed: int = 0, action_repeat: int = 2,
+                 episode_length: int = 500):
+        self.task, self.steps, self.seed = task, int(steps), int(seed)
+        self.action_repeat, self.episode_length = int(action_repeat), int(episode_length)
+        self.path = self._cached_or_trained()
+        self.sha256 = hashlib.sha256(self.path.read_bytes()).hexdigest()
+        saved = torch.load(self.path, weights_only=True)
+        self.actor = Actor(saved["state_dim"], saved["action_dim"])
+        self.actor.load_state_dict(saved["actor"])
+        self.actor.eval()
+
+    def settings(self) -> dict[str, Any]:
+        return {"task": self.task, "steps": self.steps, "seed": self.seed,
+                "action_repeat": self.action_repeat, "episode_length": self.episode_length,
+                "version": self.version}
+
+    def _cached_or_trained(self) -> Path:
+        from lerobot.utils.constants import HF_LEROBOT_HOME
+
+        key = hashlib.sha256(json.dumps(self.settings(), sort_keys=True).encode()).hexdigest()[:12]
+        home = Path(os.environ.get("HF_LEROBOT_HOME", HF_LEROBOT_HOME)).expanduser()
+        path = home / "lfs" / "oracles" / "sac" / f"{self.task}-{key}.pt"
+        if not path.is_file():
+            from lfs_lerobot.envs.dmc import DmcEnv
+
+            env = gym_time_limit(DmcEnv(self.task, cameras=(), action_repeat=self.action_repeat),
+                                 self.episode_length)
+            actor = train_sac(env, self.steps, self.seed)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(".tmp")
+            torch.save({"actor": actor.state_dict(), "state_dim": actor.net[0].in_features,
+                        "action_dim": actor.net[-1].out_features // 2, "settings": self.settings()}, tmp)
+            os.replace(tmp, path)  # the cache only ever holds complete files
+        return path
+
+    def describe(self) -> dict[str, Any]:
+        return {"kind": "sac", **self.settings(), "sha256": self.sha256}
+
+    def reset(self, env) -> None:
+        pass
+
+    def act(self, env) -> np.ndarray:
+        return self.actor.act(env.state_vector()).astype(np.float32)
+
+
+def gym_time_limit(env, max_steps: int):
+    import gymnasium as gym
+
+    limited = gym.wrappers.TimeLimit(env, max_episode_steps=max_steps)
+    limited.state_vector = env.state_vector  # the trainer reads the true state through the wrapper
+    return limited

@@ -1,0 +1,63 @@
+"""`scripted`: the twin's privileged demonstrator as a LeRobot Teleoperator (headless recording)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from lerobot.teleoperators.teleoperator import Teleoperator
+
+from lfs_lerobot.robot.features import DELTA_KEYS, GRIPPER_KEY
+from lfs_lerobot.robot.teleop.configuration_teleop import ScriptedTeleopConfig
+
+
+class ScriptedTeleop(Teleoperator):
+    config_class = ScriptedTeleopConfig
+    name = "scripted"
+
+    def __init__(self, config: ScriptedTeleopConfig):
+        super().__init__(config)
+        self.config = config
+        self.expert = None
+        self._episode = None
+
+    @property
+    def action_features(self) -> dict:
+        return dict.fromkeys((*DELTA_KEYS, GRIPPER_KEY), float)
+
+    @property
+    def feedback_features(self) -> dict:
+        return {}
+
+    @property
+    def is_connected(self) -> bool:
+        return self.expert is not None
+
+    @property
+    def is_calibrated(self) -> bool:
+        return True
+
+    def connect(self, calibrate: bool = True) -> None:
+        from lfs_lerobot.robot.sim.expert import ScriptedExpert
+
+        self.expert = ScriptedExpert(self.config.noise, self.config.gain, self.config.seed)
+
+    def calibrate(self) -> None:
+        pass
+
+    def configure(self) -> None:
+        pass
+
+    def get_action(self) -> dict[str, Any]:
+        from lfs_lerobot.robot.sim.robot import active_twin
+
+        twin = active_twin()  # connected after the teleop (lerobot-record's order), so looked up here
+        if twin.episode_index != self._episode:  # the twin started a new scene
+            self._episode = twin.episode_index
+            self.expert.reset()
+        return self.expert.act(twin)
+
+    def send_feedback(self, feedback: dict[str, Any]) -> None:
+        pass
+
+    def disconnect(self) -> None:
+        self.expert = None

@@ -1,0 +1,55 @@
+"""The SAC oracle: trained once, cached by its settings, loaded with weights_only, deterministic."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from lfs_lerobot.envs.dmc import DmcEnv
+from lfs_lerobot.oracles import make_oracle
+from lfs_lerobot.oracles.sac import gym_time_limit, train_sac
+
+SPEC = {"kind": "sac", "task": "reacher_easy", "steps": 300, "seed": 0, "episode_length": 50}
+
+
+@pytest.fixture
+def lerobot_home(tmp_path, monkeypatch):
+    monkeypatch.setenv("HF_LEROBOT_HOME", str(tmp_path))
+    return tmp_path
+
+
+def test_first_use_trains_and_caches_then_reuses(lerobot_home, monkeypatch):
+    oracle = make_oracle(SPEC)
+    assert oracle.path.parent == lerobot_home / "lfs" / "oracles" / "sac"
+    assert oracle.describe()["sha256"] == oracle.sha256 and oracle.describe()["steps"] == 300
+
+    def no_training(*args, **kwargs):
+        raise AssertionError("a cached oracle must not be trained again")
+
+    monkeypatch.setattr("lfs_lerobot.oracles.sac.train_sac", no_training)
+    again = make_oracle(SPEC)
+    assert again.sha256 == oracle.sha256
+    other = {**SPEC, "seed": 1}
+    monkeypatch.undo()
+    monkeypatch.setenv("HF_LEROBOT_HOME", str(lerobot_home))
+    assert make_oracle(other).path != oracle.path  # any setting change is another cache entry
+
+
+def test_acts_deterministically_within_the_action_bounds(lerobot_home):
+    oracle = make_oracle(SPEC)
+    env = DmcEnv("reacher_easy", cameras=())
+    env.reset(seed=4)
+    first = oracle.act(env)
+    assert first.shape == (2,) and np.all(np.abs(first) <= 1)
+    np.testing.assert_array_equal(first, oracle.act(env))
+
+
+def test_training_is_reproducible_from_its_seed():
+    def train(seed: int) -> dict[str, torch.Tensor]:
+        env = gym_time_limit(DmcEnv("reacher_easy", cameras=()), 20)
+        return train_sac(env, steps=120, seed=seed, start_steps=60, batch_size=32).state_dict()
+
+    first, second, other = train(0), train(0), train(1)
+    assert all(torch.equal(first[k], second[k]) for k in first)
+    assert not all(torch.equal(first[k], other[k]) for k in first)

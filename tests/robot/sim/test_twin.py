@@ -1,0 +1,127 @@
+"""The twin Robot: scenes, control through the safety layer, the paper's detectors on known states."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from lfs_lerobot.robot.configuration_xarm import XarmSimConfig
+from lfs_lerobot.robot.sim.mjcf import PRISM_HALF_HEIGHT
+from lfs_lerobot.robot.sim.robot import XarmSim
+from lfs_lerobot.robot.sim.world import TOOL_DOWN
+
+
+@pytest.fixture
+def twin():
+    robots = []
+
+    def make(task: str, **fields) -> XarmSim:
+        robot = XarmSim(XarmSimConfig(task=task, image_size=32, **fields))
+        robot.connect()
+        robots.append(robot)
+        return robot
+
+    yield make
+    for robot in robots:
+        robot.disconnect()
+
+
+@pytest.mark.parametrize("task", ["reach", "pick"])
+def test_reset_puts_the_arm_home_tool_down_and_draws_the_scene(twin, task):
+    robot = twin(task)
+    robot.reset_episode(7)
+    obs = robot.get_observation()
+    assert set(obs) == set(robot.observation_features)
+    np.testing.assert_allclose([obs["ee_x"], obs["ee_y"], obs["ee_z"]], robot.config.home, atol=2e-3)
+    tool = robot.world.data.site_xmat[robot.world._tcp].reshape(3, 3)
+    np.testing.assert_allclose(tool, TOOL_DOWN, atol=1e-2)
+    assert obs["front"].shape == (32, 32, 3) and obs["front"].dtype == np.uint8 and obs["front"].std() > 5
+    cfg = robot.config
+    if task == "reach":
+        assert obs["gripper_pos"] < 0.5  # locked closed on the red object
+        goal = robot.world.goal
+        assert np.all(goal >= cfg.reach_goal_min) and np.all(goal <= cfg.reach_goal_max)
+    else:
+        assert obs["gripper_pos"] == pytest.approx(1.0)
+        assert robot.world.object_height() == pytest.approx(0.0, abs=2e-3)
+    first = robot.world.goal.copy() if task == "reach" else robot.world.object_pos()
+    robot.reset_episode(7)
+    again = robot.world.goal if task == "reach" else robot.world.object_pos()
+    np.testing.assert_allclose(first, again)  # a seed gives the same scene
+
+
+def test_delta_commands_move_the_end_effector_within_the_safety_limits(twin):
+    robot = twin("reach")
+    start = robot.world.ee_pos()
+    sent = robot.send_action({"delta_x": 1.0, "delta_y": 0.0, "delta_z": 0.0})
+    moved = robot.world.ee_pos() - start
+    assert moved[0] == pytest.approx(robot.config.step_size, abs=3e-3) and abs(moved[2]) < 3e-3
+    assert sent["delta_x"] == pytest.approx(1.0)
+    sent = robot.send_action({"delta_x": 0.0, "delta_y": 9.0, "delta_z": 0.0})  # clipped to max_step
+    assert sent["delta_y"] == pytest.approx(robot.config.max_step / robot.config.step_size)
+    for _ in range(20):  # straight down: stops at the table + clearance
+        robot.send_action({"delta_x": 0.0, "delta_y": 0.0, "delta_z": -1.0})
+    assert robot.world.ee_pos()[2] == pytest.approx(robot.limits.floor, abs=3e-3)
+
+
+def test_reach_detector_uses_the_end_effector_to_goal_distance(twin):
+    robot = twin("reach")
+    robot.world.goal = robot.world.ee_pos() + [0.0, 0.0, 0.03]
+    assert robot.success()
+    robot.world.goal = robot.world.ee_pos() + [0.0, 0.08, 0.0]
+    assert not robot.success()
+
+
+def test_pick_detector_uses_the_object_height(twin):
+    robot = twin("pick")
+    assert not robot.success()
+    world = robot.world
+    adr = world.model.joint("object").qposadr[0]
+    world.data.qpos[adr + 2] = PRISM_HALF_HEIGHT + 0.15
+    mujoco.mj_forward(world.model, world.data)
+    assert robot.success()
+
+
+def test_gripper_closes_and_opens_on_keyboard_ee_values(twin):
+    robot = twin("pick")
+    for _ in range(3):
+        robot.send_action({"delta_x": 0.0, "delta_y": 0.0, "delta_z": 0.0, "gripper": 0.0})
+    assert robot.get_observation()["gripper_pos"] < 0.1
+    robot.send_action({"delta_x": 0.0, "delta_y": 0.0, "delta_z": 0.0, "gripper": 1.0})  # stay
+    assert robot.get_observation()["gripper_pos"] < 0.1
+    for _ in range(3):
+        robot.send_action({"delta_x": 0.0, "delta_y": 0.0, "delta_z": 0.0, "gripper": 2.0})
+    assert robot.get_observation()["gripper_pos"] > 0.9
+
+
+def test_under_lerobot_record_a_new_scene_starts_after_episode_length_commands(twin):
+    robot = twin("reach", episode_length=3, fps=1)  # 3.5 s: only the command count matters here
+    goals = []
+    for _ in range(3):
+        robot.get_observation()
+        goals.append(robot.world.goal.copy())
+        robot.send_action({"delta_x": 1.0, "delta_y": 0.0, "delta_z": 0.0})
+    assert robot.episode_index == 0  # the 4th observation starts scene 1 ...
+    obs = robot.get_observation()
+    assert robot.episode_index == 1 and robot.steps == 0 and robot.episode_seed == robot.config.seed + 1
+    np.testing.assert_allclose([obs["ee_x"], obs["ee_y"], obs["ee_z"]], robot.config.home, atol=2e-3)
+    assert not np.allclose(goals[0], robot.world.goal)
+    robot.reset_episode(50)  # ... and evaluation takes over the episode boundaries
+    for _ in range(5):
+        robot.send_action({"delta_x": 0.0, "delta_y": 0.0, "delta_z": 0.0})
+    robot.get_observation()
+    assert robot.episode_seed == 50
+
+
+def test_a_slow_recording_loop_still_gets_a_new_scene_after_its_episode_time(twin):
+    import time
+
+    robot = twin("reach", episode_length=50, fps=100)  # lerobot-record's episode: 0.5 s
+    robot.get_observation()
+    robot.send_action({"delta_x": 0.0, "delta_y": 0.0, "delta_z": 0.0})
+    robot.get_observation()
+    assert robot.episode_index == 0  # in time: the same scene
+    time.sleep(0.6)  # the loop fell behind and lerobot-record ended the episode
+    robot.get_observation()
+    assert robot.episode_index == 1 and robot.steps == 0

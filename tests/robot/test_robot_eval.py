@@ -1,0 +1,47 @@
+"""Twin dataset -> lfs_aug for a few steps (lerobot-train + lerobot-eval on lfs_xarm_sim) -> on-robot eval."""
+
+import json
+
+import pytest
+
+from lfs_lerobot.cli import main
+from lfs_lerobot.cli.train import lerobot_train_args
+
+pytestmark = pytest.mark.slow
+
+
+def test_dataset_preset_sets_single_frame_and_one_epoch(twin_dataset, tmp_path):
+    args = lerobot_train_args({"policy": "lfs_aug", "dataset": "xarm_pick", "root": str(twin_dataset),
+                               "batch_size": "4", "output_dir": str(tmp_path / "r")})
+    assert "--policy.n_obs_steps=1" in args and "--env.type=lfs_xarm_sim" in args
+    episodes = json.loads((twin_dataset / "meta" / "lfs_lerobot.json").read_text())["episodes"]
+    frames = sum(e["length"] for e in episodes)
+    assert f"--steps={-(-frames // 4)}" in args  # 1 epoch
+
+
+def test_train_then_evaluate_on_the_twin_writes_the_results(twin_dataset, tmp_path, capsys):
+    run = tmp_path / "run"
+    assert main(["train", "policy=lfs_aug", "dataset=xarm_pick", f"root={twin_dataset}", "steps=2",
+                 "batch_size=4", "num_workers=0", f"output_dir={run}", "eval_episodes=1", "device=cpu",
+                 "protocol=final"]) == 0
+    model = run / "checkpoints" / "last" / "pretrained_model"
+    assert json.loads((model / "config.json").read_text())["n_obs_steps"] == 1
+    assert json.loads((model / "train_config.json").read_text())["env"]["type"] == "lfs_xarm_sim"
+
+    assert main(["eval", f"policy={run}", "robot=xarm7_sim", "task=pick", "trials=2", "episode_length=8",
+                 "device=cpu"]) == 0
+    report = json.loads((run / "robot_eval_xarm7_sim_pick.json").read_text())
+    assert report["trials"] == 2 and report["episode_length"] == 8
+    assert [t["seed"] for t in report["per_trial"]] == [1000, 1001]
+    assert all(t["judged_by"] == "detector" for t in report["per_trial"])
+    assert report["success_rate"] == sum(t["success"] for t in report["per_trial"]) / 2
+    assert "xarm7_sim pick:" in capsys.readouterr().out
+
+
+def test_policy_for_the_other_task_is_refused(twin_dataset, tmp_path, capsys):
+    run = tmp_path / "run"
+    assert main(["train", "policy=lfs", "dataset=xarm_pick", f"root={twin_dataset}", "steps=1",
+                 "batch_size=4", "num_workers=0", f"output_dir={run}", "device=cpu", "protocol=final",
+                 "eval_episodes=1"]) == 0
+    with pytest.raises(ValueError, match="outputs 4 action values, but task reach takes 3"):
+        main(["eval", f"policy={run}", "robot=xarm7_sim", "task=reach", "trials=1", "episode_length=2"])

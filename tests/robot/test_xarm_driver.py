@@ -1,0 +1,204 @@
+"""The real-arm driver against a fake XArmAPI at the SDK boundary (nothing above it is faked).
+
+The fake records every call; each recorded call is also bound against the real SDK's signatures,
+so the driver calls XArmAPI the way the SDK accepts. The camera is a frame source (LeRobot's OpenCV
+camera cannot open a file at a fixed size)."""
+
+from __future__ import annotations
+
+import inspect
+
+import numpy as np
+import pytest
+
+import lfs_lerobot.robot.xarm as xarm_module
+from lfs_lerobot.robot.configuration_xarm import XarmConfig
+from lfs_lerobot.robot.xarm import Xarm, XarmFault
+
+STOP = "emergency_stop"
+
+
+class FakeXArmAPI:
+    """Records calls; `codes` makes a call return an error code, `errors` sets error_code after a call,
+    `raises` makes a call raise."""
+
+    def __init__(self, ip: str):
+        self.ip, self.connected = ip, True
+        self.calls: list[tuple[str, tuple, dict]] = []
+        self.error_code, self.warn_code, self.state = 0, 0, 0
+        self.codes: dict[str, int] = {}
+        self.errors: dict[str, int] = {}
+        self.raises: dict[str, BaseException] = {}
+        self.pose = [400.0, 0.0, 250.0, 180.0, 0.0, 0.0]
+        self.gripper = 850.0
+
+    def _record(self, name, args, kwargs, value=None):
+        self.calls.append((name, args, kwargs))
+        if name in self.raises:
+            raise self.raises.pop(name)
+        if name in self.errors:
+            self.error_code = self.errors.pop(name)
+        code = self.codes.pop(name, 0)
+        return code if value is None else (code, value)
+
+    def __getattr__(self, name):  # every SDK method the driver uses
+        if name.startswith("_") or name in ("get_position", "get_gripper_position"):
+            raise AttributeError(name)
+
+        def method(*args, **kwargs):
+            if name == "set_position" and len(args) >= 3:
+                self.pose[:3] = args[:3]
+            if name == "set_gripper_position":
+                self.gripper = args[0]
+            if name == "clean_error":
+                self.error_code = 0
+            if name == "clean_warn":
+                self.warn_code = 0
+            if name in ("set_state", STOP):
+                self.state = args[0] if args else 4
+            if name == "disconnect":
+                self.connected = False
+            return self._record(name, args, kwargs)
+
+        return method
+
+    def get_position(self, *args, **kwargs):
+        return self._record("get_position", args, kwargs, list(self.pose))
+
+    def get_gripper_position(self, *args, **kwargs):
+        return self._record("get_gripper_position", args, kwargs, self.gripper)
+
+    def names(self) -> list[str]:
+        return [c[0] for c in self.calls]
+
+
+class FrameSource:
+    is_connected = False
+
+    def connect(self, warmup: bool = True):
+        self.is_connected = True
+
+    def async_read(self, timeout_ms: float = 200):
+        return np.full((480, 640, 3), 127, np.uint8)
+
+    def disconnect(self):
+        self.is_connected = False
+
+
+@pytest.fixture
+def arm(monkeypatch):
+    fakes: list[FakeXArmAPI] = []
+    monkeypatch.setattr(xarm_module, "make_xarm_api", lambda ip: fakes.append(FakeXArmAPI(ip)) or fakes[-1])
+
+    def connect(task: str = "pick", **fields) -> tuple[Xarm, FakeXArmAPI]:
+        robot = Xarm(XarmConfig(task=task, ip="192.168.1.185", image_size=32, **fields))
+        robot.cameras = {"front": FrameSource()}
+        robot.connect()
+        return robot, fakes[-1]
+
+    return connect
+
+
+def test_connect_clears_faults_enables_motion_and_moves_home_slowly(arm):
+    robot, api = arm("reach")
+    names = api.names()
+    assert api.ip == "192.168.1.185"
+    assert names[:4] == ["clean_warn", "clean_error", "motion_enable", "set_mode"]
+    home = next(c for c in api.calls if c[0] == "set_position")
+    assert home[1][:3] == pytest.approx((400.0, 0.0, 250.0)) and home[2]["wait"] is True
+    assert home[2]["speed"] == robot.config.home_speed
+    grip = next(c for c in api.calls if c[0] == "set_gripper_position")
+    assert grip[1][0] == robot.config.gripper_closed  # reach: locked closed on the held object
+    assert [c[1][0] for c in api.calls if c[0] == "set_mode"] == [0, 7]
+    assert robot.cameras["front"].is_connected
+
+
+def test_observation_is_in_metres_with_the_gripper_opening_and_a_square_image(arm):
+    robot, api = arm("pick")
+    obs = robot.get_observation()
+    assert (obs["ee_x"], obs["ee_y"], obs["ee_z"]) == pytest.approx((0.4, 0.0, 0.25))
+    assert obs["gripper_pos"] == pytest.approx(1.0)  # pick starts open
+    assert obs["front"].shape == (32, 32, 3)
+    assert set(obs) == set(robot.observation_features)
+
+
+def test_commands_go_through_the_safety_layer(arm):
+    robot, api = arm("pick", table_z=0.0, min_clearance=0.01)
+    api.pose[:3] = [640.0, 0.0, 15.0]  # near the +x wall and the table
+    sent = robot.send_action({"delta_x": 5.0, "delta_y": 0.5, "delta_z": -1.0, "gripper": 0.0})
+    move = [c for c in api.calls if c[0] == "set_position"][-1]
+    x, y, z = move[1][:3]
+    assert x == pytest.approx(650.0)  # workspace box
+    assert y == pytest.approx(10.0)  # 0.5 * step_size
+    assert z == pytest.approx(10.0)  # never below table + clearance
+    assert move[2]["wait"] is False and move[2]["speed"] == pytest.approx(250.0)
+    assert sent["delta_x"] == pytest.approx(0.5)  # the clipped step that was actually sent
+    assert [c[1][0] for c in api.calls if c[0] == "set_gripper_position"][-1] == robot.config.gripper_closed
+
+
+def test_an_error_code_stops_the_arm_and_raises_a_clear_error(arm):
+    robot, api = arm("reach")
+    api.errors["set_position"] = 31  # e.g. a collision
+    with pytest.raises(XarmFault, match="error code 31.*error-code table"):
+        robot.send_action({"delta_x": 1.0, "delta_y": 0.0, "delta_z": 0.0})
+    assert STOP in api.names()[api.names().index("set_position", 8):]
+
+
+def test_a_failed_sdk_call_stops_the_arm(arm):
+    robot, api = arm("reach")
+    api.codes["get_position"] = 9
+    with pytest.raises(XarmFault, match="get_position failed with code 9"):
+        robot.get_observation()
+    assert api.names()[-1] == STOP
+
+
+def test_ctrl_c_during_a_command_stops_the_arm_and_propagates(arm):
+    robot, api = arm("pick")
+    api.raises["set_position"] = KeyboardInterrupt()
+    with pytest.raises(KeyboardInterrupt):
+        robot.send_action({"delta_x": 1.0, "delta_y": 0.0, "delta_z": 0.0, "gripper": 1.0})
+    assert api.names()[-1] == STOP
+
+
+def test_non_finite_actions_stop_the_arm(arm):
+    robot, api = arm("reach")
+    with pytest.raises(Exception, match="finite"):
+        robot.send_action({"delta_x": float("nan"), "delta_y": 0.0, "delta_z": 0.0})
+    assert api.names()[-1] == STOP
+    assert "set_position" not in api.names()[-3:]
+
+
+def test_warnings_are_reported_once_without_stopping(arm, caplog):
+    robot, api = arm("reach")
+    api.warn_code = 11
+    robot.get_observation()
+    robot.get_observation()
+    assert [r.message for r in caplog.records].count(caplog.records[-1].message) == 1
+    assert "warning code 11" in caplog.records[-1].message
+    assert STOP not in api.names()
+
+
+def test_disconnect_stops_the_arm_and_closes_everything(arm):
+    robot, api = arm("pick")
+    robot.disconnect()
+    assert api.names()[-2:] == [STOP, "disconnect"]
+    assert not robot.is_connected and not robot.cameras["front"].is_connected
+
+
+def test_every_call_matches_the_real_sdk_signature(arm):
+    robot, api = arm("pick")
+    robot.get_observation()
+    robot.send_action({"delta_x": 1.0, "delta_y": 0.0, "delta_z": 0.0, "gripper": 0.0})
+    robot.disconnect()
+    from xarm.wrapper import XArmAPI
+
+    for name, args, kwargs in api.calls:
+        inspect.signature(getattr(XArmAPI, name)).bind(None, *args, **kwargs)  # raises on a mismatch
+
+
+def test_missing_ip_or_camera_is_explained(monkeypatch):
+    monkeypatch.setattr(xarm_module, "make_xarm_api", FakeXArmAPI)
+    with pytest.raises(ValueError, match="needs the controller's IP"):
+        Xarm(XarmConfig(task="reach")).connect()
+    with pytest.raises(ValueError, match="one camera named 'front'"):
+        Xarm(XarmConfig(task="reach", ip="10.0.0.2")).connect()
