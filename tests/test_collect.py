@@ -55,6 +55,16 @@ def test_collection_is_deterministic():
         np.testing.assert_array_equal(first[key], second[key])
 
 
+class RandomActions:
+    """Seeded random actions in [-1, 1] (an oracle-shaped stand-in where the oracle is irrelevant)."""
+
+    def reset(self, env) -> None:
+        self.rng = np.random.default_rng(0)
+
+    def act(self, env) -> np.ndarray:
+        return self.rng.uniform(-1, 1, env.action_space.shape).astype(np.float32)
+
+
 DMC_PRESETS = [n for n in preset_names("dataset") if load_preset("dataset", n)["env"]["type"] == "lfs_dmc"]
 
 
@@ -63,7 +73,7 @@ def test_eval_env_renders_the_frames_the_dataset_recorded(preset):
     """LeRobot's make_env (what lerobot-eval uses) must see exactly the collection's frames."""
     spec = load_preset("dataset", preset)
     env_cfg = make_env_config({**spec["env"], "image_size": 32, "episode_length": 4})
-    episode = rollout(make_env(env_cfg), make_oracle(spec["oracle"]), seed=0)
+    episode = rollout(make_env(env_cfg), RandomActions(), seed=0)  # any actions will do
     camera = env_cfg.cameras[0]
     vec = lerobot_make_env(env_cfg, n_envs=1)["lfs_dmc"][0]
     obs, _ = vec.reset(seed=[0])
