@@ -7,16 +7,13 @@ env:                      # fields of the LeRobot EnvConfig `lfs_dmc` (--env.<ke
   image_size: 256
   action_repeat: 2        # as in DrQ-v2; rewards are summed over the repeat (returns stay 0-1000)
   episode_length: 500     # policy steps: 1000 simulator-control steps / action_repeat
-oracle:                   # privileged planner on the true MuJoCo state (lfs_lerobot/oracles/mppi.py)
-  kind: mppi
-  task: finger_spin
-  samples: 256
-  horizon: 25              # decisions (50 control steps, 1 s)
-  sigma: 0.6
-  knots: 0                # white noise: flicks need sharp actions
-  shaping: 8.0            # + 8 * clip(-hinge velocity, +-40) / 40: the spin reward is a threshold (15 rad/s)
-  temperature: 0.1        # softmax(score / (temperature * std(score)))
-  seed: 0                 # noise generator, reseeded every episode: collection is deterministic
+oracle:                   # state-based SAC trained here on first use, cached by its settings (lfs_lerobot/oracles/sac.py)
+  kind: sac               # MPPI (kind: mppi, samples 256, horizon 25, shaping 8) reached the same return
+  task: finger_spin       # (540 vs 549) but its demos are a planner's, SAC's are a policy's: cloneable
+  steps: 80000            # environment steps of training (about 30 min on one CPU core)
+  seed: 0
+  action_repeat: 2        # must match env: (the expert is trained on the same env)
+  episode_length: 500
 collect:
   episodes: 100
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)
