@@ -4,13 +4,11 @@ from __future__ import annotations
 
 from typing import Any
 
-from lerobot.teleoperators.teleoperator import Teleoperator
-
-from lfs_lerobot.robot.features import DELTA_KEYS, GRIPPER_KEY
+from lfs_lerobot.robot.teleop.base import EndEffectorTeleop
 from lfs_lerobot.robot.teleop.configuration_teleop import ScriptedTeleopConfig
 
 
-class ScriptedTeleop(Teleoperator):
+class ScriptedTeleop(EndEffectorTeleop):
     config_class = ScriptedTeleopConfig
     name = "scripted"
 
@@ -21,31 +19,13 @@ class ScriptedTeleop(Teleoperator):
         self._episode = None
 
     @property
-    def action_features(self) -> dict:
-        return dict.fromkeys((*DELTA_KEYS, GRIPPER_KEY), float)
-
-    @property
-    def feedback_features(self) -> dict:
-        return {}
-
-    @property
     def is_connected(self) -> bool:
         return self.expert is not None
-
-    @property
-    def is_calibrated(self) -> bool:
-        return True
 
     def connect(self, calibrate: bool = True) -> None:
         from lfs_lerobot.robot.sim.expert import ScriptedExpert
 
         self.expert = ScriptedExpert(self.config.noise, self.config.gain, self.config.seed)
-
-    def calibrate(self) -> None:
-        pass
-
-    def configure(self) -> None:
-        pass
 
     def get_action(self) -> dict[str, Any]:
         from lfs_lerobot.robot.sim.robot import active_twin
@@ -55,9 +35,6 @@ class ScriptedTeleop(Teleoperator):
             self._episode = twin.episode_index
             self.expert.reset()
         return self.expert.act(twin)
-
-    def send_feedback(self, feedback: dict[str, Any]) -> None:
-        pass
 
     def disconnect(self) -> None:
         self.expert = None

@@ -9,9 +9,9 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from lerobot.teleoperators.teleoperator import Teleoperator
 
 from lfs_lerobot.robot.features import DELTA_KEYS, GRIPPER_CLOSE, GRIPPER_KEY, GRIPPER_OPEN, GRIPPER_STAY
+from lfs_lerobot.robot.teleop.base import EndEffectorTeleop
 from lfs_lerobot.robot.teleop.configuration_teleop import SpaceMouseConfig
 
 MISSING_SDK = (
@@ -36,7 +36,7 @@ def spacemouse_action(state: Any, config: SpaceMouseConfig) -> dict[str, float]:
     return {**dict(zip(DELTA_KEYS, map(float, delta), strict=True)), GRIPPER_KEY: float(gripper)}
 
 
-class SpaceMouse(Teleoperator):
+class SpaceMouse(EndEffectorTeleop):
     config_class = SpaceMouseConfig
     name = "spacemouse"
 
@@ -46,20 +46,8 @@ class SpaceMouse(Teleoperator):
         self.device = None
 
     @property
-    def action_features(self) -> dict:
-        return dict.fromkeys((*DELTA_KEYS, GRIPPER_KEY), float)
-
-    @property
-    def feedback_features(self) -> dict:
-        return {}
-
-    @property
     def is_connected(self) -> bool:
         return self.device is not None
-
-    @property
-    def is_calibrated(self) -> bool:
-        return True
 
     def connect(self, calibrate: bool = True) -> None:
         try:
@@ -74,19 +62,10 @@ class SpaceMouse(Teleoperator):
             )
         self.device = device
 
-    def calibrate(self) -> None:
-        pass
-
-    def configure(self) -> None:
-        pass
-
     def get_action(self) -> dict[str, Any]:
         if self.device is None:
             raise RuntimeError("spacemouse is not connected; call connect() first.")
         return spacemouse_action(self.device.read(), self.config)
-
-    def send_feedback(self, feedback: dict[str, Any]) -> None:
-        pass
 
     def disconnect(self) -> None:
         if self.device is not None:
