@@ -15,7 +15,8 @@ COMMAND = Command(
     name="train",
     summary="Train a policy preset on a dataset preset with `lerobot-train`, evaluating it in the "
     "simulator the dataset was recorded in. protocol=paper (the presets' default) evaluates every "
-    "eval_every_epochs epochs with `lerobot-eval` and reports the mean of the 3 best evaluations.",
+    "eval_every_epochs epochs with `lerobot-eval` and reports the mean of the 3 best evaluations; "
+    "protocol=final evaluates the last checkpoint only, on the same fixed seeds.",
     keys={
         "policy": "policy preset",
         "dataset": "dataset preset",
@@ -31,7 +32,7 @@ COMMAND = Command(
         "lr": "learning rate (default: the preset's)",
         "camera": "camera to train on (default: the dataset's first)",
         "device": "cpu, cuda or mps (default: LeRobot's choice)",
-        "protocol": "paper (evaluate every eval_every_epochs, top-3 mean) or final (one evaluation)",
+        "protocol": "paper (evaluate every eval_every_epochs, top-3 mean) or final (once, at the end)",
         "eval_every_epochs": "with protocol=paper (default: the preset's)",
         "eval_episodes": "episodes per evaluation (default: the dataset preset's)",
         "encoder_weights": "pre-trained encoders: the checkpoint in its published format (PVR fused: a "
@@ -128,10 +129,11 @@ class TrainPlan:
                  f"--dataset.root={self.dataset.root}"]
         args += env_flags(self.dataset) + (eval_flags(self.eval_episodes) if self.has_env else [])
         args += [f"--{k}={flag_value(v)}" for k, v in self.train.items()]
-        # protocol=paper evaluates the saved checkpoints afterwards; final evaluates in the loop.
-        in_loop_eval = self.steps if self.protocol == "final" and self.has_env else 0
+        # Both protocols evaluate the saved checkpoints afterwards with lerobot-eval on fixed seeds
+        # (1000 + i): LeRobot's in-loop evaluation starts at the training seed, whose scenes can be
+        # the demonstrations' own (collection seeds 0..N-1).
         args += [f"--steps={self.steps}", f"--seed={self.seed}", f"--output_dir={self.output_dir}",
-                 f"--env_eval_freq={in_loop_eval}", f"--save_freq={self.eval_every}",
+                 "--env_eval_freq=0", f"--save_freq={self.eval_every}",
                  f"--log_freq={max(1, min(200, self.steps // 10))}", "--wandb.enable=false"]
         return args
 
@@ -152,7 +154,7 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
         task = plan.dataset.metadata.get("task", "reach")
         print(f"\nRecorded on a real robot, so no simulator evaluation; evaluate on the arm with:\n"
               f"  lerobot eval policy={plan.output_dir} robot=xarm7 task={task}")
-    if code != 0 or plan.protocol != "paper":
+    if code != 0 or not plan.has_env:
         return code
     from lfs_lerobot.protocol import run_protocol
 

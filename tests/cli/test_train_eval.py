@@ -27,6 +27,10 @@ def test_train_then_eval_round_trip(tmp_path, tiny_reacher_dataset, capsys):
     train_config = json.loads((model / "train_config.json").read_text())
     assert train_config["env"]["image_size"] == 32 and train_config["env"]["episode_length"] == 12
     assert train_config["steps"] == 4
+    assert train_config["env_eval_freq"] == 0  # no in-loop evaluation on the training seed's scenes
+    protocol = json.loads((run_dir / "protocol.json").read_text())  # one evaluation, fixed seeds 1000+
+    assert [e["step"] for e in protocol["evaluations"]] == [4]
+    assert "lerobot-eval --policy.path=" in printed and "--seed=1000" in printed
 
     rrd = tmp_path / "rollout.rrd"
     code = main(["eval", f"policy={run_dir}", "episodes=2", f"viz={rrd}", f"output_dir={tmp_path / 'eval'}",
