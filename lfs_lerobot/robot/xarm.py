@@ -14,15 +14,13 @@ import logging
 from typing import Any
 
 import numpy as np
-from lerobot.robots.robot import Robot
 
+from lfs_lerobot.robot.base import XarmRobotBase
 from lfs_lerobot.robot.configuration_xarm import XarmConfig
 from lfs_lerobot.robot.features import (
     DELTA_KEYS,
     action_deltas,
-    action_features,
     gripper_command,
-    observation_features,
     square_image,
 )
 from lfs_lerobot.robot.safety import safe_target
@@ -62,7 +60,7 @@ def _stops_on_failure(method):
     return wrapper
 
 
-class Xarm(Robot):
+class Xarm(XarmRobotBase):
     config_class = XarmConfig
     name = "xarm"
 
@@ -78,23 +76,8 @@ class Xarm(Robot):
         self._gripper_closed: bool | None = None
 
     @property
-    def observation_features(self) -> dict:
-        return observation_features(self.config.camera_name, self.config.image_size)
-
-    @property
-    def action_features(self) -> dict:
-        return action_features(self.config.task)
-
-    @property
     def is_connected(self) -> bool:
         return self.arm is not None and bool(getattr(self.arm, "connected", False))
-
-    @property
-    def is_calibrated(self) -> bool:
-        return True  # the controller holds its own calibration
-
-    def calibrate(self) -> None:
-        pass
 
     # ------------------------------------------------------------------ SDK calls and faults
 

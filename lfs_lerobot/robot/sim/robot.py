@@ -13,10 +13,10 @@ import time
 from typing import Any
 
 import numpy as np
-from lerobot.robots.robot import Robot
 
+from lfs_lerobot.robot.base import XarmRobotBase
 from lfs_lerobot.robot.configuration_xarm import XarmSimConfig
-from lfs_lerobot.robot.features import action_deltas, action_features, gripper_command, observation_features
+from lfs_lerobot.robot.features import action_deltas, gripper_command
 from lfs_lerobot.robot.safety import safe_target
 
 # The connected twins of this process, so the scripted teleoperator can read the privileged state.
@@ -32,7 +32,7 @@ def active_twin() -> XarmSim:
     return _ACTIVE[-1]
 
 
-class XarmSim(Robot):
+class XarmSim(XarmRobotBase):
     config_class = XarmSimConfig
     name = "xarm_sim"
 
@@ -49,23 +49,8 @@ class XarmSim(Robot):
         self._auto_episodes = True
 
     @property
-    def observation_features(self) -> dict:
-        return observation_features(self.config.camera_name, self.config.image_size)
-
-    @property
-    def action_features(self) -> dict:
-        return action_features(self.config.task)
-
-    @property
     def is_connected(self) -> bool:
         return self.world is not None
-
-    @property
-    def is_calibrated(self) -> bool:
-        return True
-
-    def calibrate(self) -> None:
-        pass
 
     def configure(self) -> None:
         pass
