@@ -3,8 +3,9 @@
     .venv/bin/python bench/state_bc.py ROOT [ROOT ...] [--episodes 10] [--steps 3000]
 
 ROOT: datasets made by `lerobot collect` (they record `observation.environment_state`). The clone
-is an MLP on the true state (lfs_lerobot/oracles/learnability.py) evaluated on seeds 1000.., the
-oracle's figures are the dataset's own (its collection seeds). Goal: clone >= 80% of the oracle.
+is an MLP on the true state (lfs_lerobot/oracles/learnability.py) evaluated on seeds 1000..; the
+oracle's figures are its demos' own, or, for demos collected with `action_noise` (DART), the oracle
+run on the same seeds 1000.. as the clone. Goal: clone >= 80% of the oracle.
 """
 
 from __future__ import annotations
@@ -37,13 +38,15 @@ def main() -> None:
         meta = read_metadata(root)
         rows.append({"dataset": meta["preset"], "demos": len(meta["episodes"]),
                      "oracle_return": result.oracle_return, "oracle_success": result.oracle_success,
+                     "demo_return": result.demo_return, "action_noise": meta.get("action_noise", 0.0),
                      "seconds_per_episode": meta["seconds_per_episode"], "bc_return": result.bc_return,
                      "bc_success": result.bc_success, "bc_episodes": result.episodes,
                      "ratio": result.return_ratio})
-    print("\n| dataset | demos | oracle return | oracle success | s / episode | state-BC return "
-          "| state-BC success | BC / oracle |\n|---|---|---|---|---|---|---|---|")
+    print("\n| dataset | demos | action noise | demo return | oracle return | oracle success | s / episode "
+          "| state-BC return | state-BC success | BC / oracle |\n|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['dataset']} | {r['demos']} | {r['oracle_return']:.1f} "
+        print(f"| {r['dataset']} | {r['demos']} | {r['action_noise']:g} | {r['demo_return']:.1f} "
+              f"| {r['oracle_return']:.1f} "
               f"| {100 * r['oracle_success']:.0f}% "
               f"| {r['seconds_per_episode']:.1f} | {r['bc_return']:.1f} | {100 * r['bc_success']:.0f}% "
               f"| {100 * r['ratio']:.0f}% |")

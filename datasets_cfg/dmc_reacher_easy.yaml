@@ -15,6 +15,8 @@ collect:
   episodes: 100
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)
   keep_only_successful: false
+  action_noise: 1.0       # DART: executed action = oracle's + N(0, 1) (clipped), the oracle's is recorded;
+                          # state-BC on 20 demos: 28% of the oracle without noise, 90% with it
 eval:
   episodes: 10            # the paper's DMC protocol, on fixed seeds 1000..1009
   metric: return          # DMControl: return (Adroit: success)

@@ -35,6 +35,7 @@ class CollectionPlan:
     episodes: int
     seed: int = 0
     keep_only_successful: bool = False
+    action_noise: float = 0.0  # DART: std of Gaussian noise on executed actions; labels stay clean
     root: Path = field(default_factory=Path)
     workers: int = 1
 
@@ -61,9 +62,16 @@ def read_metadata(root: Path) -> dict[str, Any] | None:
 # ----------------------------------------------------------------------------- rollouts
 
 
-def rollout(env: gym.Env, oracle, seed: int) -> dict[str, np.ndarray]:
-    """One oracle episode: frames before each action, the action, and what followed it."""
+def rollout(env: gym.Env, oracle, seed: int, action_noise: float = 0.0) -> dict[str, np.ndarray]:
+    """One oracle episode: frames before each action, the action, and what followed it.
+
+    With `action_noise` > 0 (DART, Laskey et al. 2017) the env executes the oracle's action plus
+    Gaussian noise (clipped to the action space) while the oracle's own action is recorded: the
+    demonstrations then show how the oracle recovers from the small errors a clone makes.
+    """
     sim = env.unwrapped
+    noise = np.random.default_rng(seed)
+    low, high = env.action_space.low, env.action_space.high
     obs, _ = env.reset(seed=seed)
     oracle.reset(sim)
     frames = {cam: [] for cam in obs["pixels"]}
@@ -76,7 +84,10 @@ def rollout(env: gym.Env, oracle, seed: int) -> dict[str, np.ndarray]:
             states.append(obs["agent_pos"])
         env_states.append(sim.state_vector())
         action = oracle.act(sim)
-        obs, reward, terminated, truncated, info = env.step(action)
+        executed = action
+        if action_noise > 0:
+            executed = np.clip(action + action_noise * noise.standard_normal(action.shape), low, high)
+        obs, reward, terminated, truncated, info = env.step(executed.astype(np.float32))
         actions.append(action)
         rewards.append(reward)
         successes.append(bool(info.get("is_success", False)))
@@ -112,7 +123,8 @@ class _Worker:
     def run_slot(cls, slot: int) -> dict[str, Any]:
         plan, start = cls.plan, time.perf_counter()
         for attempt in range(MAX_ATTEMPTS if plan.keep_only_successful else 1):
-            episode = rollout(cls.env, cls.oracle, plan.seed + slot + attempt * plan.episodes)
+            episode = rollout(cls.env, cls.oracle, plan.seed + slot + attempt * plan.episodes,
+                              plan.action_noise)
             if not plan.keep_only_successful or episode["success"].any():
                 break
         else:
@@ -248,7 +260,8 @@ def _build_dataset(plan: CollectionPlan, summaries: list[dict[str, Any]], oracle
     returns = [s["return"] for s in summaries]
     metadata = {
         "preset": plan.preset, "env": plan.env, "oracle": oracle_info, "seed": plan.seed,
-        "keep_only_successful": plan.keep_only_successful, "settings": plan.settings(),
+        "keep_only_successful": plan.keep_only_successful, "action_noise": plan.action_noise,
+        "settings": plan.settings(),
         "episodes": summaries, "mean_return": float(np.mean(returns)),
         "success_rate": float(np.mean([s["success"] for s in summaries])),
         "seconds_per_episode": float(np.mean([s.get("seconds", 0.0) for s in summaries])),

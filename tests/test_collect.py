@@ -55,6 +55,32 @@ def test_collection_is_deterministic():
         np.testing.assert_array_equal(first[key], second[key])
 
 
+def test_action_noise_perturbs_the_rollout_but_records_the_oracles_own_actions():
+    plan = reacher_plan(None)
+    env, oracle = make_env(make_env_config(plan.env)), make_oracle(plan.oracle)
+    clean, noisy = rollout(env, oracle, seed=5), rollout(env, oracle, seed=5, action_noise=0.5)
+    assert not np.allclose(clean["env_state"][1:], noisy["env_state"][1:])  # executed actions differed
+    np.testing.assert_array_equal(noisy["action"], rollout(env, oracle, seed=5, action_noise=0.5)["action"])
+    sim = env.unwrapped
+    for t in (1, 6, 11):  # each recorded action is the oracle's action for the state it was taken in
+        sim.physics.set_state(noisy_state_at(env, oracle, seed=5, step=t, action_noise=0.5))
+        sim.physics.forward()
+        np.testing.assert_allclose(oracle.act(sim), noisy["action"][t], atol=1e-6)
+
+
+def noisy_state_at(env, oracle, seed: int, step: int, action_noise: float) -> np.ndarray:
+    """The full MuJoCo state before action `step` of a perturbed rollout, replayed independently."""
+    noise = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    sim = env.unwrapped
+    oracle.reset(sim)
+    for _ in range(step):
+        action = oracle.act(sim)
+        executed = np.clip(action + action_noise * noise.standard_normal(action.shape), -1, 1)
+        env.step(executed.astype(np.float32))
+    return sim.physics.get_state().copy()
+
+
 class RandomActions:
     """Seeded random actions in [-1, 1] (an oracle-shaped stand-in where the oracle is irrelevant)."""
 

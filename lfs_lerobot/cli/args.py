@@ -68,6 +68,15 @@ def as_int(values: dict[str, str], key: str, default: int | None = None) -> int 
         raise PresetError(f"{key}={values[key]} is not an integer.") from None
 
 
+def as_float(values: dict[str, str], key: str, default: float) -> float:
+    if key not in values:
+        return default
+    try:
+        return float(values[key])
+    except ValueError:
+        raise PresetError(f"{key}={values[key]} is not a number.") from None
+
+
 def as_bool(values: dict[str, str], key: str, default: bool) -> bool:
     if key not in values:
         return default

@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from lfs_lerobot.cli.args import Command, as_bool, as_int
+from lfs_lerobot.cli.args import Command, as_bool, as_float, as_int
 from lfs_lerobot.cli.resolve import default_root, env_settings
 from lfs_lerobot.presets import PresetError, load_preset
 
@@ -22,6 +22,7 @@ COMMAND = Command(
         "image_size": "square frame side in pixels (default: the preset's)",
         "episode_length": "policy steps per episode (default: the preset's)",
         "keep_only_successful": "true/false: retry seeds until the oracle succeeds",
+        "action_noise": "std of noise added to executed actions, labels stay the oracle's (DART)",
     },
     required=("dataset",),
 )
@@ -52,6 +53,7 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
         seed=as_int(values, "seed", options.get("seed", 0)),
         keep_only_successful=as_bool(values, "keep_only_successful",
                                      options.get("keep_only_successful", False)),
+        action_noise=as_float(values, "action_noise", options.get("action_noise", 0.0)),
         root=Path(values["root"]) if "root" in values else default_root(name, values),
         workers=as_int(values, "workers", os.cpu_count() or 1),
     )

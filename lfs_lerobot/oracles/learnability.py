@@ -27,6 +27,7 @@ class StateBcResult:
     bc_success: float
     episodes: int
     train_samples: int
+    demo_return: float  # the demos' own mean (perturbed rollouts when collected with action_noise)
 
     @property
     def return_ratio(self) -> float:
@@ -73,20 +74,20 @@ def train_state_policy(states: np.ndarray, actions: np.ndarray, steps: int = 300
     return policy.eval()
 
 
-def evaluate_state_policy(policy: StatePolicy, env_settings: dict, episodes: int,
-                          first_seed: int = 1000) -> tuple[float, float]:
-    """Mean return and success rate over `episodes` seeds, acting on the true state."""
+def evaluate_on_true_state(act, env_settings: dict, episodes: int, first_seed: int = 1000,
+                           reset=None) -> tuple[float, float]:
+    """Mean return and success rate of `act(sim) -> action` over `episodes` seeds, no rendering."""
     from lfs_lerobot.collect import make_env, make_env_config
 
     env = make_env(make_env_config({**env_settings, "cameras": []}))  # state only: nothing to render
     returns, successes = [], []
-    for i in range(episodes):
+    for i in tqdm(range(episodes), desc="closed-loop episodes", unit="episode", leave=False):
         env.reset(seed=first_seed + i)
+        if reset is not None:
+            reset(env.unwrapped)
         total, success, done = 0.0, False, False
         while not done:
-            with torch.no_grad():
-                action = policy(torch.as_tensor(env.unwrapped.state_vector())[None])[0].numpy()
-            _, reward, terminated, truncated, info = env.step(action)
+            _, reward, terminated, truncated, info = env.step(act(env.unwrapped))
             total += reward
             success |= bool(info.get("is_success", False))
             done = terminated or truncated
@@ -96,8 +97,24 @@ def evaluate_state_policy(policy: StatePolicy, env_settings: dict, episodes: int
     return float(np.mean(returns)), float(np.mean(successes))
 
 
+def evaluate_state_policy(policy: StatePolicy, env_settings: dict, episodes: int,
+                          first_seed: int = 1000) -> tuple[float, float]:
+    def act(sim) -> np.ndarray:
+        with torch.no_grad():
+            return policy(torch.as_tensor(sim.state_vector())[None])[0].numpy()
+
+    return evaluate_on_true_state(act, env_settings, episodes, first_seed)
+
+
 def state_bc_check(root: Path, episodes: int = 10, steps: int = 3000, seed: int = 0) -> StateBcResult:
+    """Clone the dataset's demos from the true state; compare with the oracle.
+
+    The oracle's figure is its demos' mean, unless the demos were perturbed (`action_noise`, DART)
+    or filtered (`keep_only_successful`): they then do not measure the oracle, so the oracle itself
+    runs on the clone's seeds.
+    """
     from lfs_lerobot.collect import read_metadata
+    from lfs_lerobot.oracles import make_oracle
 
     metadata = read_metadata(root)
     if metadata is None:
@@ -105,5 +122,10 @@ def state_bc_check(root: Path, episodes: int = 10, steps: int = 3000, seed: int 
     states, actions = load_state_action(root)
     policy = train_state_policy(states, actions, steps=steps, seed=seed)
     bc_return, bc_success = evaluate_state_policy(policy, metadata["env"], episodes)
-    return StateBcResult(metadata["mean_return"], metadata["success_rate"], bc_return, bc_success,
-                         episodes, len(states))
+    oracle_return, oracle_success = metadata["mean_return"], metadata["success_rate"]
+    if metadata.get("action_noise", 0.0) > 0 or metadata["keep_only_successful"]:
+        oracle = make_oracle(metadata["settings"]["oracle"])
+        oracle_return, oracle_success = evaluate_on_true_state(oracle.act, metadata["env"], episodes,
+                                                               reset=oracle.reset)
+    return StateBcResult(oracle_return, oracle_success, bc_return, bc_success, episodes, len(states),
+                         demo_return=metadata["mean_return"])

@@ -32,3 +32,22 @@ def test_check_reports_oracle_and_clone_side_by_side(tiny_reacher_dataset):
     assert result.oracle_return == metadata["mean_return"]
     assert result.episodes == 2 and result.train_samples == 2 * 12
     assert 0.0 <= result.bc_return <= 2 * 12  # reacher pays at most 1 per control step, 2 per action
+
+
+def test_perturbed_demos_are_compared_with_the_oracle_run_on_the_clones_seeds(tmp_path):
+    from support import reacher_plan
+
+    from lfs_lerobot.collect import collect
+    from lfs_lerobot.oracles import make_oracle
+    from lfs_lerobot.oracles.learnability import evaluate_on_true_state
+
+    plan = reacher_plan(tmp_path / "dart")
+    plan.action_noise = 1.0
+    root = collect(plan)
+    metadata = read_metadata(root)
+    assert metadata["action_noise"] == 1.0
+    result = state_bc_check(root, episodes=2, steps=50)
+    oracle = make_oracle(plan.oracle)
+    expected = evaluate_on_true_state(oracle.act, metadata["env"], 2, reset=oracle.reset)
+    assert (result.oracle_return, result.oracle_success) == expected
+    assert result.demo_return == metadata["mean_return"]
