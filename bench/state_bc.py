@@ -20,6 +20,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 
+def success_ratio(row: dict) -> str:
+    """Adroit's metric; DMControl has no success signal."""
+    if not row["oracle_success"]:
+        return "-"
+    return f"{100 * row['bc_success'] / row['oracle_success']:.0f}%"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -43,13 +50,14 @@ def main() -> None:
                      "bc_success": result.bc_success, "bc_episodes": result.episodes,
                      "ratio": result.return_ratio})
     print("\n| dataset | demos | action noise | demo return | oracle return | oracle success | s / episode "
-          "| state-BC return | state-BC success | BC / oracle |\n|---|---|---|---|---|---|---|---|---|---|")
+          "| state-BC return | state-BC success | BC / oracle return | BC / oracle success |"
+          "\n|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['dataset']} | {r['demos']} | {r['action_noise']:g} | {r['demo_return']:.1f} "
               f"| {r['oracle_return']:.1f} "
               f"| {100 * r['oracle_success']:.0f}% "
               f"| {r['seconds_per_episode']:.1f} | {r['bc_return']:.1f} | {100 * r['bc_success']:.0f}% "
-              f"| {100 * r['ratio']:.0f}% |")
+              f"| {100 * r['ratio']:.0f}% | {success_ratio(r)} |")
     if args.json:
         args.json.write_text(json.dumps(rows, indent=2))
 

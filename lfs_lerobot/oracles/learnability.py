@@ -101,7 +101,7 @@ def evaluate_state_policy(policy: StatePolicy, env_settings: dict, episodes: int
                           first_seed: int = 1000) -> tuple[float, float]:
     def act(sim) -> np.ndarray:
         with torch.no_grad():
-            return policy(torch.as_tensor(sim.state_vector())[None])[0].numpy()
+            return policy(torch.as_tensor(sim.state_vector(), dtype=torch.float32)[None])[0].numpy()
 
     return evaluate_on_true_state(act, env_settings, episodes, first_seed)
 
