@@ -9,9 +9,6 @@ policy's deterministic (mean) action. Hyper-parameters are SAC's usual ones (Haa
 
 from __future__ import annotations
 
-import hashlib
-import json
-import os
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +16,8 @@ import numpy as np
 import torch
 from torch import nn
 from tqdm import tqdm
+
+from lfs_lerobot.oracles.cache import cached_weights, sha256_of, training_env
 
 
 def _mlp(inputs: int, outputs: int, hidden: int = 256) -> nn.Sequential:
@@ -123,7 +122,7 @@ class SacOracle:
         self.task, self.steps, self.seed = task, int(steps), int(seed)
         self.action_repeat, self.episode_length = int(action_repeat), int(episode_length)
         self.path = self._cached_or_trained()
-        self.sha256 = hashlib.sha256(self.path.read_bytes()).hexdigest()
+        self.sha256 = sha256_of(self.path)
         saved = torch.load(self.path, weights_only=True)
         self.actor = Actor(saved["state_dim"], saved["action_dim"])
         self.actor.load_state_dict(saved["actor"])
@@ -135,23 +134,13 @@ class SacOracle:
                 "version": self.version}
 
     def _cached_or_trained(self) -> Path:
-        from lerobot.utils.constants import HF_LEROBOT_HOME
-
-        key = hashlib.sha256(json.dumps(self.settings(), sort_keys=True).encode()).hexdigest()[:12]
-        home = Path(os.environ.get("HF_LEROBOT_HOME", HF_LEROBOT_HOME)).expanduser()
-        path = home / "lfs" / "oracles" / "sac" / f"{self.task}-{key}.pt"
-        if not path.is_file():
-            from lfs_lerobot.envs.dmc import DmcEnv
-
-            env = gym_time_limit(DmcEnv(self.task, cameras=(), action_repeat=self.action_repeat),
-                                 self.episode_length)
+        def train() -> dict[str, Any]:
+            env = training_env(self.task, self.action_repeat, self.episode_length)
             actor = train_sac(env, self.steps, self.seed)
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_suffix(".tmp")
-            torch.save({"actor": actor.state_dict(), "state_dim": actor.net[0].in_features,
-                        "action_dim": actor.net[-1].out_features // 2, "settings": self.settings()}, tmp)
-            os.replace(tmp, path)  # the cache only ever holds complete files
-        return path
+            return {"actor": actor.state_dict(), "state_dim": actor.net[0].in_features,
+                    "action_dim": actor.net[-1].out_features // 2}
+
+        return cached_weights("sac", self.settings(), train)
 
     def describe(self) -> dict[str, Any]:
         return {"kind": "sac", **self.settings(), "sha256": self.sha256}
@@ -161,11 +150,3 @@ class SacOracle:
 
     def act(self, env) -> np.ndarray:
         return self.actor.act(env.state_vector()).astype(np.float32)
-
-
-def gym_time_limit(env, max_steps: int):
-    import gymnasium as gym
-
-    limited = gym.wrappers.TimeLimit(env, max_episode_steps=max_steps)
-    limited.state_vector = env.state_vector  # the trainer reads the true state through the wrapper
-    return limited

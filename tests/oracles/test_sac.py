@@ -8,7 +8,8 @@ import torch
 
 from lfs_lerobot.envs.dmc import DmcEnv
 from lfs_lerobot.oracles import make_oracle
-from lfs_lerobot.oracles.sac import gym_time_limit, train_sac
+from lfs_lerobot.oracles.cache import training_env
+from lfs_lerobot.oracles.sac import train_sac
 
 SPEC = {"kind": "sac", "task": "reacher_easy", "steps": 300, "seed": 0, "episode_length": 50}
 
@@ -47,7 +48,7 @@ def test_acts_deterministically_within_the_action_bounds(lerobot_home):
 
 def test_training_is_reproducible_from_its_seed():
     def train(seed: int) -> dict[str, torch.Tensor]:
-        env = gym_time_limit(DmcEnv("reacher_easy", cameras=()), 20)
+        env = training_env("reacher_easy", action_repeat=2, episode_length=20)
         return train_sac(env, steps=120, seed=seed, start_steps=60, batch_size=32).state_dict()
 
     first, second, other = train(0), train(0), train(1)

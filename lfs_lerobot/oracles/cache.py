@@ -1,0 +1,49 @@
+"""Oracles trained here on first use (SAC, distilled planners): one cache for their weights.
+
+Weights live under `$HF_LEROBOT_HOME/lfs/oracles/<kind>/<task>-<settings hash>.pt`, keyed by every
+setting that shapes them, written atomically (the cache only ever holds complete files) and read
+back with `weights_only=True`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import torch
+
+
+def cached_weights(kind: str, settings: dict[str, Any], train: Callable[[], dict[str, Any]]) -> Path:
+    """The cached file for these settings, trained (`train()` -> what to save) when missing."""
+    from lerobot.utils.constants import HF_LEROBOT_HOME
+
+    key = hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:12]
+    home = Path(os.environ.get("HF_LEROBOT_HOME", HF_LEROBOT_HOME)).expanduser()
+    path = home / "lfs" / "oracles" / kind / f"{settings['task']}-{key}.pt"
+    if not path.is_file():
+        saved = train()
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(".tmp")
+        torch.save({**saved, "settings": settings}, tmp)
+        os.replace(tmp, path)
+    return path
+
+
+def sha256_of(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def training_env(task: str, action_repeat: int, episode_length: int):
+    """The dataset's DMControl env without cameras, limited to `episode_length` policy steps."""
+    import gymnasium as gym
+
+    from lfs_lerobot.envs.dmc import DmcEnv
+
+    env = DmcEnv(task, cameras=(), action_repeat=action_repeat)
+    limited = gym.wrappers.TimeLimit(env, max_episode_steps=episode_length)
+    limited.state_vector = env.state_vector  # trainers read the true state through the wrapper
+    return limited
