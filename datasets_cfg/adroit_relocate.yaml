@@ -15,6 +15,8 @@ collect:
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)
   keep_only_successful: true  # the paper's demos are expert successes (the DAPG expert: 10/10 here);
                               # a failed seed is replaced by seed + i + k * episodes
+  action_noise: 0.1       # DART: executed action = oracle's + N(0, 0.1), the oracle's is recorded; state-BC
+                          # on 20 demos: 76% of the oracle's success without noise, 84% with it
 eval:
   episodes: 25            # fixed seeds 1000..1024 (eai-vc/PVR evaluate 50)
   metric: success         # success: more than 25 goal-achieved steps in the episode (DAPG)
