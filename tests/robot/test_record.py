@@ -65,31 +65,39 @@ def test_bad_choices_are_explained(tmp_path, capsys):
     assert "record it with `lerobot record robot=xarm7_sim task=pick" in capsys.readouterr().err.lower()
 
 
+def ctrl_c_enabled() -> None:
+    """In the child: SIGINT delivered and handled by default, whatever the test runner inherited
+    (a runner started in the background, or a library, may have SIGINT ignored or blocked)."""
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_an_interrupted_recording_resumes_without_losing_saved_episodes(tmp_path):
     root = tmp_path / "xarm_pick"
-    args = record_args(root, episodes=3, episode_length=60)
     lerobot = Path(sys.executable).with_name("lerobot")
-    # Like Ctrl-C in a terminal: SIGINT to the whole process group, once episode 0 is saved. Episodes
-    # long enough (60 steps in real time) that a loaded machine still interrupts episode 1.
-    process = subprocess.Popen([str(lerobot), *args], stdout=subprocess.PIPE,
+    # Like Ctrl-C in a terminal: SIGINT to the whole process group, once episode 0 is saved.
+    process = subprocess.Popen([str(lerobot), *record_args(root, episodes=3)], stdout=subprocess.PIPE,
                                stderr=subprocess.STDOUT, text=True, start_new_session=True,
-                               env={**os.environ, "OMP_NUM_THREADS": "1"})
+                               env={**os.environ, "OMP_NUM_THREADS": "1"}, preexec_fn=ctrl_c_enabled)
+    seen = []
     for line in process.stdout:
+        seen.append(line)
         if "Recording episode 1" in line:
             os.killpg(process.pid, signal.SIGINT)
             break
-    process.stdout.read()
+    rest = process.stdout.read()
+    assert "Recording episode 1" in seen[-1], "".join(seen) + rest
     assert process.wait(timeout=120) != 0
     assert recorded_episodes(root) == 1
     first = load(root)
     first_actions = np.stack([first[i]["action"].numpy() for i in range(first.meta.total_frames)])
 
-    assert main(args) == 0  # the same command again: resumes
+    assert main(record_args(root, episodes=3)) == 0  # the same command again: resumes
     resumed = load(root)
     assert resumed.meta.total_episodes == 3
     again = np.stack([resumed[i]["action"].numpy() for i in range(len(first_actions))])
     np.testing.assert_array_equal(again, first_actions)  # episode 0 untouched
     n0 = len(first_actions)  # the resumed run drew new scenes (seed + 1), not episode 0's again
     assert not np.allclose(resumed[n0]["action"].numpy(), first_actions[0])
-    assert main(args) == 0  # complete: nothing more to record
+    assert main(record_args(root, episodes=3)) == 0  # complete: nothing more to record
     assert load(root).meta.total_episodes == 3
