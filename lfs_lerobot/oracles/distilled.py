@@ -6,6 +6,8 @@ teacher (any oracle preset, e.g. MPPI) labels every state the student visits: it
 out the teacher, later iterations roll out the latest student, and the student (the learnability
 check's state MLP) is refit on all labels so far. The final student is the oracle: a deterministic
 function of the true state. Trained once, on first use, and cached like SAC (oracles/cache.py).
+Measured here, 8 rounds of 2 episodes of MPPI were not enough: the students stalled near a return
+of 100 on cheetah-run and walker-walk, so no preset uses this kind yet.
 """
 
 from __future__ import annotations
