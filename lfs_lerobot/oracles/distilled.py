@@ -43,7 +43,7 @@ def dagger(env, teacher, iterations: int, episodes_per_iteration: int, bc_steps:
                 label = teacher.act(sim)
                 states.append(state)
                 labels.append(label)
-                action = label if student is None else act(student, state)
+                action = label if student is None else student.act(state)
                 _, reward, terminated, truncated, _ = env.step(action)
                 total, done = total + reward, terminated or truncated
             returns.append(total)
@@ -55,11 +55,6 @@ def dagger(env, teacher, iterations: int, episodes_per_iteration: int, bc_steps:
                                      steps=bc_steps, seed=seed)
     bar.close()
     return student, history
-
-
-def act(policy: StatePolicy, state: np.ndarray) -> np.ndarray:
-    with torch.no_grad():
-        return policy(torch.as_tensor(state, dtype=torch.float32)[None])[0].numpy()
 
 
 class DistilledOracle:
@@ -102,4 +97,4 @@ class DistilledOracle:
         pass
 
     def act(self, env) -> np.ndarray:
-        return act(self.policy, env.state_vector()).astype(np.float32)
+        return self.policy.act(env.state_vector()).astype(np.float32)

@@ -57,6 +57,11 @@ class StatePolicy(nn.Module):
     def forward(self, states: torch.Tensor) -> torch.Tensor:
         return self.net((states - self.mean) / self.std)
 
+    def act(self, state: np.ndarray) -> np.ndarray:
+        """The action for one state, as the simulator hands it (any float dtype)."""
+        with torch.no_grad():
+            return self(torch.as_tensor(state, dtype=torch.float32)[None])[0].numpy()
+
 
 def train_state_policy(states: np.ndarray, actions: np.ndarray, steps: int = 3000, batch_size: int = 256,
                        lr: float = 1e-3, seed: int = 0) -> StatePolicy:
@@ -99,11 +104,8 @@ def evaluate_on_true_state(act, env_settings: dict, episodes: int, first_seed: i
 
 def evaluate_state_policy(policy: StatePolicy, env_settings: dict, episodes: int,
                           first_seed: int = 1000) -> tuple[float, float]:
-    def act(sim) -> np.ndarray:
-        with torch.no_grad():
-            return policy(torch.as_tensor(sim.state_vector(), dtype=torch.float32)[None])[0].numpy()
-
-    return evaluate_on_true_state(act, env_settings, episodes, first_seed)
+    return evaluate_on_true_state(lambda sim: policy.act(sim.state_vector()), env_settings, episodes,
+                                  first_seed)
 
 
 def state_bc_check(root: Path, episodes: int = 10, steps: int = 3000, seed: int = 0) -> StateBcResult:

@@ -9,7 +9,7 @@ import torch
 from lfs_lerobot.envs.dmc import DmcEnv
 from lfs_lerobot.oracles import make_oracle
 from lfs_lerobot.oracles.cache import training_env
-from lfs_lerobot.oracles.distilled import FIRST_SEED, act, dagger
+from lfs_lerobot.oracles.distilled import FIRST_SEED, dagger
 
 TEACHER = {"kind": "reacher_jacobian"}
 SPEC = {"kind": "distilled", "task": "reacher_easy", "teacher": TEACHER, "iterations": 2,
@@ -42,7 +42,7 @@ def test_round_zero_rolls_out_the_teacher_and_the_student_imitates_it():
     teacher.reset(probe)
     for _ in range(60):
         label = teacher.act(probe)
-        errors.append(np.sum((act(student, probe.state_vector()) - label) ** 2))
+        errors.append(np.sum((student.act(probe.state_vector()) - label) ** 2))
         spread.append(label)
         probe.step(label)
     assert np.mean(errors) < 0.5 * np.sum(np.var(spread, axis=0))
