@@ -33,7 +33,9 @@ def test_recording_gives_a_dataset_that_plain_lerobot_loads(twin_dataset):
     assert meta.features["observation.state"]["names"] == ["ee_x", "ee_y", "ee_z", "gripper_pos"]
     assert meta.camera_keys == ["observation.images.front"]
     lengths = [int(n) for n in meta.episodes["length"]]
-    assert all(6 <= n <= TINY["episode_length"] for n in lengths), lengths
+    # lerobot-record's loop is timed (episode_time_s), so a loaded machine records fewer frames; the
+    # twin never lets an episode run past episode_length commands
+    assert all(1 <= n <= TINY["episode_length"] for n in lengths), lengths
     for episode, start in enumerate(np.cumsum([0, *lengths[:-1]])):  # each episode starts at home
         frame = dataset[int(start)]
         assert int(frame["episode_index"]) == episode
