@@ -4,8 +4,8 @@
 
 ROOT: datasets made by `lerobot collect` (they record `observation.environment_state`). The clone
 is an MLP on the true state (lfs_lerobot/oracles/learnability.py) evaluated on seeds 1000..; the
-oracle's figures are its demos' own, or, for demos collected with `action_noise` (DART), the oracle
-run on the same seeds 1000.. as the clone. Goal: clone >= 80% of the oracle.
+oracle's figures are its demos' own, or, for demos collected with `action_noise` (DART) or only
+successful ones, the oracle run on the same seeds 1000.. as the clone. Goal: clone >= 80% of the oracle.
 """
 
 from __future__ import annotations

@@ -59,22 +59,21 @@ def parse(command: Command, argv: list[str]) -> Parsed:
     return Parsed(values, passthrough)
 
 
-def as_int(values: dict[str, str], key: str, default: int | None = None) -> int | None:
+def _parsed(values: dict[str, str], key: str, default, parse, kind: str):
     if key not in values:
         return default
     try:
-        return int(values[key])
+        return parse(values[key])
     except ValueError:
-        raise PresetError(f"{key}={values[key]} is not an integer.") from None
+        raise PresetError(f"{key}={values[key]} is not {kind}.") from None
+
+
+def as_int(values: dict[str, str], key: str, default: int | None = None) -> int | None:
+    return _parsed(values, key, default, int, "an integer")
 
 
 def as_float(values: dict[str, str], key: str, default: float) -> float:
-    if key not in values:
-        return default
-    try:
-        return float(values[key])
-    except ValueError:
-        raise PresetError(f"{key}={values[key]} is not a number.") from None
+    return _parsed(values, key, default, float, "a number")
 
 
 def as_bool(values: dict[str, str], key: str, default: bool) -> bool:
