@@ -1,6 +1,6 @@
 """Learnability of oracle demonstrations: state-BC return vs the oracle's, one row per dataset.
 
-    .venv/bin/python bench/state_bc.py ROOT [ROOT ...] [--episodes 10] [--steps 3000]
+    .venv/bin/python bench/state_bc.py ROOT [ROOT ...] [--episodes 10] [--steps 10000]
 
 ROOT: datasets made by `lerobot collect` (they record `observation.environment_state`). The clone
 is an MLP on the true state (lfs_lerobot/oracles/learnability.py) evaluated on seeds 1000..; the
@@ -32,7 +32,7 @@ def main() -> None:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("roots", nargs="+", type=Path)
     parser.add_argument("--episodes", type=int, default=10)
-    parser.add_argument("--steps", type=int, default=3000)
+    parser.add_argument("--steps", type=int, default=10_000)
     parser.add_argument("--json", type=Path, help="also write the rows here")
     args = parser.parse_args()
 

@@ -7,16 +7,24 @@ env:                      # fields of the LeRobot EnvConfig `lfs_dmc` (--env.<ke
   image_size: 256
   action_repeat: 2        # as in DrQ-v2; rewards are summed over the repeat (returns stay 0-1000)
   episode_length: 500     # policy steps: 1000 simulator-control steps / action_repeat
-oracle:                   # privileged planner on the true MuJoCo state (lfs_lerobot/oracles/mppi.py)
-  kind: mppi
+oracle:                   # state-based SAC trained here on first use, cached by its settings (lfs_lerobot/oracles/sac.py)
+  kind: sac
   task: cheetah_run
-  samples: 256
-  horizon: 30              # decisions (60 control steps, 0.6 s): a shorter horizon does not find the gait
-  sigma: 0.6
-  knots: 8                # noise at 8 knots, linearly interpolated: smooth gaits
-  shaping: 0.0
-  temperature: 0.1        # softmax(score / (temperature * std(score)))
-  seed: 0                 # noise generator, reseeded every episode: collection is deterministic
+  steps: 400000           # environment steps of training (88 min on a shared core): 752 on seeds 1000-1009
+  seed: 0
+  action_repeat: 2        # must match env: (the expert is trained on the same env)
+  episode_length: 500
+# The planner alternative (return 842 here, but its demos clone to 10-15% of that from the state):
+# oracle:                   # privileged planner on the true MuJoCo state (lfs_lerobot/oracles/mppi.py)
+#   kind: mppi
+#   task: cheetah_run
+#   samples: 256
+#   horizon: 30              # decisions (60 control steps, 0.6 s): a shorter horizon does not find the gait
+#   sigma: 0.6
+#   knots: 8                # noise at 8 knots, linearly interpolated: smooth gaits
+#   shaping: 0.0
+#   temperature: 0.1        # softmax(score / (temperature * std(score)))
+#   seed: 0                 # noise generator, reseeded every episode: collection is deterministic
 collect:
   episodes: 100
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)

@@ -7,16 +7,24 @@ env:                      # fields of the LeRobot EnvConfig `lfs_dmc` (--env.<ke
   image_size: 256
   action_repeat: 2        # as in DrQ-v2; rewards are summed over the repeat (returns stay 0-1000)
   episode_length: 500     # policy steps: 1000 simulator-control steps / action_repeat
-oracle:                   # privileged planner on the true MuJoCo state (lfs_lerobot/oracles/mppi.py)
-  kind: mppi
+oracle:                   # state-based SAC trained here on first use, cached by its settings (lfs_lerobot/oracles/sac.py)
+  kind: sac
   task: walker_walk
-  samples: 32
-  horizon: 15              # decisions (30 control steps, 0.75 s)
-  sigma: 0.4
-  knots: 0
-  shaping: 0.0
-  temperature: 0.1        # softmax(score / (temperature * std(score)))
-  seed: 0                 # noise generator, reseeded every episode: collection is deterministic
+  steps: 300000           # environment steps of training (62 min on a shared core): 958 on seeds 1000-1009
+  seed: 0
+  action_repeat: 2        # must match env: (the expert is trained on the same env)
+  episode_length: 500
+# The planner alternative (return 945 here, but its demos clone to 11% of that from the state):
+# oracle:                   # privileged planner on the true MuJoCo state (lfs_lerobot/oracles/mppi.py)
+#   kind: mppi
+#   task: walker_walk
+#   samples: 32
+#   horizon: 15              # decisions (30 control steps, 0.75 s)
+#   sigma: 0.4
+#   knots: 0
+#   shaping: 0.0
+#   temperature: 0.1        # softmax(score / (temperature * std(score)))
+#   seed: 0                 # noise generator, reseeded every episode: collection is deterministic
 collect:
   episodes: 100
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)

@@ -17,19 +17,28 @@ from typing import Any
 import torch
 
 
-def cached_weights(kind: str, settings: dict[str, Any], train: Callable[[], dict[str, Any]]) -> Path:
-    """The cached file for these settings, trained (`train()` -> what to save) when missing."""
+def cache_path(kind: str, settings: dict[str, Any], suffix: str = ".pt") -> Path:
+    """`$HF_LEROBOT_HOME/lfs/oracles/<kind>/<task>-<hash of settings><suffix>`."""
     from lerobot.utils.constants import HF_LEROBOT_HOME
 
     key = hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:12]
     home = Path(os.environ.get("HF_LEROBOT_HOME", HF_LEROBOT_HOME)).expanduser()
-    path = home / "lfs" / "oracles" / kind / f"{settings['task']}-{key}.pt"
+    return home / "lfs" / "oracles" / kind / f"{settings['task']}-{key}{suffix}"
+
+
+def save_atomically(content: dict[str, Any], path: Path) -> None:
+    """Readers (and a process killed mid-write) only ever see a complete file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    torch.save(content, tmp)
+    os.replace(tmp, path)
+
+
+def cached_weights(kind: str, settings: dict[str, Any], train: Callable[[], dict[str, Any]]) -> Path:
+    """The cached file for these settings, trained (`train()` -> what to save) when missing."""
+    path = cache_path(kind, settings)
     if not path.is_file():
-        saved = train()
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(".tmp")
-        torch.save({**saved, "settings": settings}, tmp)
-        os.replace(tmp, path)
+        save_atomically({**train(), "settings": settings}, path)
     return path
 
 

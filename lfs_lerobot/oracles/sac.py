@@ -1,10 +1,12 @@
 """A state-based RL expert: soft actor-critic trained here on the simulator's true state.
 
-For tasks where planning falls short (finger-spin's sparse velocity threshold), the oracle is a
-SAC policy trained on `state_vector()` of the same env the dataset uses (same action repeat).
-Training runs once, on first use, and the weights are cached under
-`$HF_LEROBOT_HOME/lfs/oracles/sac/` keyed by every setting that shapes them; demonstrations use the
-policy's deterministic (mean) action. Hyper-parameters are SAC's usual ones (Haarnoja et al. 2018).
+For tasks where planning falls short (finger-spin's sparse velocity threshold) or where a planner's
+demonstrations do not clone (cheetah-run, walker-walk), the oracle is a SAC policy trained on
+`state_vector()` of the same env the dataset uses (same action repeat). Training runs once, on first
+use, and the weights are cached under `$HF_LEROBOT_HOME/lfs/oracles/sac/` keyed by every setting
+that shapes them; demonstrations use the policy's deterministic (mean) action. Training checkpoints
+itself there (`*.training.pt`), so a killed training resumes and a preset with more `steps`
+continues the shorter run. Hyper-parameters are SAC's usual ones (Haarnoja et al. 2018).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import torch
 from torch import nn
 from tqdm import tqdm
 
-from lfs_lerobot.oracles.cache import cached_weights, sha256_of, training_env
+from lfs_lerobot.oracles.cache import cache_path, cached_weights, save_atomically, sha256_of, training_env
 
 
 def _mlp(inputs: int, outputs: int, hidden: int = 256) -> nn.Sequential:
@@ -48,11 +50,19 @@ class Actor(nn.Module):
 
 
 def train_sac(env, steps: int, seed: int, start_steps: int = 5000, batch_size: int = 256,
-              gamma: float = 0.99, tau: float = 0.005, lr: float = 3e-4) -> Actor:
-    """SAC with twin critics and a learned temperature, one update per env step."""
+              gamma: float = 0.99, tau: float = 0.005, lr: float = 3e-4,
+              checkpoint: Path | None = None, checkpoint_every: int = 20_000) -> Actor:
+    """SAC with twin critics and a learned temperature, one update per env step.
+
+    With `checkpoint`, the whole trainer (networks, optimizers, replay buffer, random generators) is
+    saved there at the first episode boundary after every `checkpoint_every` steps, and training
+    starts from it when present: an interrupted run resumes, and a longer run (more `steps`, same
+    other settings) continues a shorter one, with the same result as training uninterrupted.
+    """
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
-    env.reset(seed=seed)
+    reset_seed = seed
+    env.reset(seed=reset_seed)
     state = env.state_vector()
     state_dim, action_dim = len(state), env.action_space.shape[0]
     actor = Actor(state_dim, action_dim)
@@ -64,8 +74,15 @@ def train_sac(env, steps: int, seed: int, start_steps: int = 5000, batch_size: i
     buffer = {"s": np.zeros((steps, state_dim), np.float32), "a": np.zeros((steps, action_dim), np.float32),
               "r": np.zeros(steps, np.float32), "s2": np.zeros((steps, state_dim), np.float32),
               "done": np.zeros(steps, np.float32)}
-    episode, returns = 0.0, []
-    bar = tqdm(range(steps), desc="training SAC oracle", unit="step")
+    modules = {"actor": actor, "critics": critics, "targets": targets}
+    first = 0
+    if checkpoint is not None and checkpoint.is_file():
+        first, reset_seed = _restore(torch.load(checkpoint, weights_only=True), modules, log_alpha,
+                                     optimizers, buffer, rng)
+        env.reset(seed=reset_seed)
+        state = env.state_vector()
+    saved_at, episode = first, 0.0
+    bar = tqdm(range(first, steps), desc="training SAC oracle", unit="step", initial=first, total=steps)
     for t in bar:
         action = rng.uniform(-1, 1, action_dim) if t < start_steps else actor.sample(
             torch.as_tensor(state)[None])[0][0].detach().numpy()
@@ -75,16 +92,44 @@ def train_sac(env, steps: int, seed: int, start_steps: int = 5000, batch_size: i
                               strict=True):
             buffer[key][t] = value
         state, episode = next_state, episode + reward
-        if terminated or truncated:
-            returns.append(episode)
+        ended = terminated or truncated
+        if ended:
             bar.set_postfix(episode_return=f"{episode:.0f}")
-            env.reset(seed=int(rng.integers(2**31)))
+            reset_seed = int(rng.integers(2**31))
+            env.reset(seed=reset_seed)
             state, episode = env.state_vector(), 0.0
         if t >= start_steps:
             batch = rng.integers(t + 1, size=batch_size)
             _update(actor, critics, targets, log_alpha, optimizers, buffer, batch, gamma, tau,
                     -float(action_dim))
+        if ended and checkpoint is not None and t + 1 - saved_at >= checkpoint_every:
+            save_atomically(_trainer_state(t + 1, reset_seed, modules, log_alpha, optimizers, buffer, rng),
+                            checkpoint)
+            saved_at = t + 1
     return actor.eval()
+
+
+def _trainer_state(next_step, reset_seed, modules, log_alpha, optimizers, buffer, rng) -> dict[str, Any]:
+    return {"next_step": next_step, "reset_seed": reset_seed,
+            **{name: module.state_dict() for name, module in modules.items()},
+            "log_alpha": log_alpha.detach().clone(), "optimizers": [o.state_dict() for o in optimizers],
+            "buffer": {k: torch.from_numpy(v[:next_step].copy()) for k, v in buffer.items()},
+            "numpy_rng": rng.bit_generator.state, "torch_rng": torch.get_rng_state()}
+
+
+def _restore(saved, modules, log_alpha, optimizers, buffer, rng) -> tuple[int, int]:
+    """Loads a `_trainer_state` in place; returns (next step, the seed of the episode it starts)."""
+    for name, module in modules.items():
+        module.load_state_dict(saved[name])
+    with torch.no_grad():
+        log_alpha.copy_(saved["log_alpha"])
+    for optimizer, state in zip(optimizers, saved["optimizers"], strict=True):
+        optimizer.load_state_dict(state)
+    for key, values in saved["buffer"].items():
+        buffer[key][: len(values)] = values.numpy()
+    rng.bit_generator.state = saved["numpy_rng"]
+    torch.set_rng_state(saved["torch_rng"])
+    return saved["next_step"], saved["reset_seed"]
 
 
 def _update(actor, critics, targets, log_alpha, optimizers, buffer, index, gamma, tau, target_entropy):
@@ -136,11 +181,21 @@ class SacOracle:
     def _cached_or_trained(self) -> Path:
         def train() -> dict[str, Any]:
             env = training_env(self.task, self.action_repeat, self.episode_length)
-            actor = train_sac(env, self.steps, self.seed)
+            actor = train_sac(env, self.steps, self.seed, checkpoint=self.checkpoint_path())
             return {"actor": actor.state_dict(), "state_dim": actor.net[0].in_features,
                     "action_dim": actor.net[-1].out_features // 2}
 
         return cached_weights("sac", self.settings(), train)
+
+    def checkpoint_path(self) -> Path | None:
+        """The trainer's checkpoint, shared by every `steps` (a longer run continues a shorter one).
+
+        None when it is already further than `steps`: training from scratch leaves it intact."""
+        settings = {k: v for k, v in self.settings().items() if k != "steps"}
+        path = cache_path("sac", settings, suffix=".training.pt")
+        if path.is_file() and torch.load(path, weights_only=True, mmap=True)["next_step"] > self.steps:
+            return None
+        return path
 
     def describe(self) -> dict[str, Any]:
         return {"kind": "sac", **self.settings(), "sha256": self.sha256}

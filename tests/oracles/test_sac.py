@@ -54,3 +54,52 @@ def test_training_is_reproducible_from_its_seed():
     first, second, other = train(0), train(0), train(1)
     assert all(torch.equal(first[k], second[k]) for k in first)
     assert not all(torch.equal(first[k], other[k]) for k in first)
+
+
+class KilledAt:
+    """The training env, raising at its `at`-th step: a training killed mid-episode."""
+
+    def __init__(self, env, at: int):
+        self.env, self.at, self.steps = env, at, 0
+
+    def __getattr__(self, name):
+        return getattr(self.env, name)
+
+    def step(self, action):
+        self.steps += 1
+        if self.steps == self.at:
+            raise KeyboardInterrupt
+        return self.env.step(action)
+
+
+def test_a_killed_or_extended_training_gives_the_uninterrupted_result(tmp_path):
+    settings = {"steps": 120, "seed": 0, "start_steps": 30, "batch_size": 16, "checkpoint_every": 40}
+
+    def env(killed_at: int | None = None):
+        env = training_env("reacher_easy", action_repeat=2, episode_length=20)
+        return env if killed_at is None else KilledAt(env, killed_at)
+
+    straight = train_sac(env(), **settings).state_dict()
+    checkpoint = tmp_path / "trainer.pt"
+    with pytest.raises(KeyboardInterrupt):
+        train_sac(env(killed_at=70), **settings, checkpoint=checkpoint)  # after the checkpoint at 40
+    assert torch.load(checkpoint, weights_only=True)["next_step"] == 40
+    resumed = train_sac(env(), **settings, checkpoint=checkpoint).state_dict()
+    assert all(torch.equal(straight[k], resumed[k]) for k in straight)
+
+    longer = {**settings, "steps": 160}
+    extended = train_sac(env(), **longer, checkpoint=checkpoint).state_dict()  # continues from 120
+    assert torch.load(checkpoint, weights_only=True)["next_step"] == 160
+    from_scratch = train_sac(env(), **longer).state_dict()
+    assert all(torch.equal(from_scratch[k], extended[k]) for k in from_scratch)
+
+
+def test_a_checkpoint_further_than_the_preset_is_left_alone(lerobot_home):
+    oracle = make_oracle(SPEC)  # 300 steps
+    checkpoint = oracle.checkpoint_path()
+    assert checkpoint.name.endswith(".training.pt")
+    env = training_env("reacher_easy", action_repeat=2, episode_length=50)
+    train_sac(env, steps=400, seed=0, start_steps=100, checkpoint=checkpoint, checkpoint_every=100)
+    assert torch.load(checkpoint, weights_only=True)["next_step"] == 400
+    assert oracle.checkpoint_path() is None  # a 300-step training would start from scratch
+    assert make_oracle({**SPEC, "steps": 500}).checkpoint_path() == checkpoint  # a longer one continues
