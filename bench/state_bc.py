@@ -32,16 +32,16 @@ def main() -> None:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("roots", nargs="+", type=Path)
     parser.add_argument("--episodes", type=int, default=10)
-    parser.add_argument("--steps", type=int, default=10_000)
+    parser.add_argument("--steps", type=int, help="MLP training steps (default: learnability.BC_STEPS)")
     parser.add_argument("--json", type=Path, help="also write the rows here")
     args = parser.parse_args()
 
     from lfs_lerobot.collect import read_metadata
-    from lfs_lerobot.oracles.learnability import state_bc_check
+    from lfs_lerobot.oracles.learnability import BC_STEPS, state_bc_check
 
     rows = []
     for root in args.roots:
-        result = state_bc_check(root, episodes=args.episodes, steps=args.steps)
+        result = state_bc_check(root, episodes=args.episodes, steps=args.steps or BC_STEPS)
         meta = read_metadata(root)
         rows.append({"dataset": meta["preset"], "demos": len(meta["episodes"]),
                      "oracle_return": result.oracle_return, "oracle_success": result.oracle_success,

@@ -17,6 +17,7 @@ from torch import nn
 from tqdm import tqdm
 
 ENV_STATE = "observation.environment_state"
+BC_STEPS = 10_000  # at 3000, walker-walk's SAC demos cloned to 61% of the oracle, at 10000 to 82%
 
 
 @dataclass
@@ -63,7 +64,7 @@ class StatePolicy(nn.Module):
             return self(torch.as_tensor(state, dtype=torch.float32)[None])[0].numpy()
 
 
-def train_state_policy(states: np.ndarray, actions: np.ndarray, steps: int = 10_000, batch_size: int = 256,
+def train_state_policy(states: np.ndarray, actions: np.ndarray, steps: int = BC_STEPS, batch_size: int = 256,
                        lr: float = 1e-3, seed: int = 0) -> StatePolicy:
     torch.manual_seed(seed)
     policy = StatePolicy(states, actions.shape[1])
@@ -108,7 +109,7 @@ def evaluate_state_policy(policy: StatePolicy, env_settings: dict, episodes: int
                                   first_seed)
 
 
-def state_bc_check(root: Path, episodes: int = 10, steps: int = 10_000, seed: int = 0) -> StateBcResult:
+def state_bc_check(root: Path, episodes: int = 10, steps: int = BC_STEPS, seed: int = 0) -> StateBcResult:
     """Clone the dataset's demos from the true state; compare with the oracle.
 
     The oracle's figure is its demos' mean, unless the demos were perturbed (`action_noise`, DART)
