@@ -8,15 +8,15 @@ env:                      # fields of the LeRobot EnvConfig `lfs_dmc` (--env.<ke
   action_repeat: 2        # as in DrQ-v2; rewards are summed over the repeat (returns stay 0-1000)
   episode_length: 500     # policy steps: 1000 simulator-control steps / action_repeat
 oracle:                   # privileged, true-state expert (lfs_lerobot/oracles)
-  kind: reacher_jacobian
-  kp: 200.0
+  kind: reacher_ik        # two-link inverse kinematics + joint PD (lfs_lerobot/oracles/reacher.py)
+  kp: 3.0                 # joint-space gains: low, so actions stay smooth and clone well
   kd: 0.3
 collect:
   episodes: 100
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)
   keep_only_successful: false
   action_noise: 1.0       # DART: executed action = oracle's + N(0, 1) (clipped), the oracle's is recorded;
-                          # state-BC on 20 demos: 28% of the oracle without noise, 90% with it
+                          # state-BC on 20 demos: 36% of the oracle without noise, 92% with it
 eval:
   episodes: 10            # the paper's DMC protocol, on fixed seeds 1000..1009
   metric: return          # DMControl: return (Adroit: success)

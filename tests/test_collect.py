@@ -40,7 +40,7 @@ def test_dataset_has_the_features_metadata_and_episodes(tiny_reacher_dataset):
     assert item["observation.images.fixed"].shape == (3, 32, 32)
     assert bool(item["next.done"]) and not bool(ds[10]["next.done"])
     meta = read_metadata(tiny_reacher_dataset)
-    assert meta["oracle"]["kind"] == "reacher_jacobian"
+    assert meta["oracle"]["kind"] == "reacher_ik"
     assert [e["seed"] for e in meta["episodes"]] == [0, 1]
     returns = [float(sum(ds[i]["next.reward"] for i in range(12 * e, 12 * e + 12))) for e in range(2)]
     np.testing.assert_allclose(returns, [e["return"] for e in meta["episodes"]], rtol=1e-5)

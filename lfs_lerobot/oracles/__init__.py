@@ -25,10 +25,10 @@ def make_oracle(spec: dict[str, Any]) -> Oracle:
     from lfs_lerobot.oracles.dapg import DapgOracle
     from lfs_lerobot.oracles.distilled import DistilledOracle
     from lfs_lerobot.oracles.mppi import MppiOracle
-    from lfs_lerobot.oracles.reacher import ReacherJacobianOracle
+    from lfs_lerobot.oracles.reacher import ReacherIkOracle
     from lfs_lerobot.oracles.sac import SacOracle
 
-    kinds = {"reacher_jacobian": ReacherJacobianOracle, "dapg": DapgOracle, "mppi": MppiOracle,
+    kinds = {"reacher_ik": ReacherIkOracle, "dapg": DapgOracle, "mppi": MppiOracle,
              "sac": SacOracle, "distilled": DistilledOracle}
     params = dict(spec)
     kind = params.pop("kind", None)

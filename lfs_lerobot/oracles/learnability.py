@@ -80,9 +80,9 @@ def train_state_policy(states: np.ndarray, actions: np.ndarray, steps: int = BC_
     return policy.eval()
 
 
-def evaluate_on_true_state(act, env_settings: dict, episodes: int, first_seed: int = 1000,
-                           reset=None) -> tuple[float, float]:
-    """Mean return and success rate of `act(sim) -> action` over `episodes` seeds, no rendering."""
+def true_state_episodes(act, env_settings: dict, episodes: int, first_seed: int = 1000,
+                        reset=None) -> tuple[list[float], list[bool]]:
+    """Per-episode return and success of `act(sim) -> action` on seeds first_seed.., no rendering."""
     from lfs_lerobot.collect import make_env, make_env_config
 
     env = make_env(make_env_config({**env_settings, "cameras": []}))  # state only: nothing to render
@@ -97,9 +97,16 @@ def evaluate_on_true_state(act, env_settings: dict, episodes: int, first_seed: i
             total += reward
             success |= bool(info.get("is_success", False))
             done = terminated or truncated
-        returns.append(total)
+        returns.append(float(total))
         successes.append(success)
     env.close()
+    return returns, successes
+
+
+def evaluate_on_true_state(act, env_settings: dict, episodes: int, first_seed: int = 1000,
+                           reset=None) -> tuple[float, float]:
+    """Mean return and success rate of `act(sim) -> action` over `episodes` seeds, no rendering."""
+    returns, successes = true_state_episodes(act, env_settings, episodes, first_seed, reset)
     return float(np.mean(returns)), float(np.mean(successes))
 
 

@@ -1,36 +1,54 @@
 """A true-state reaching controller for DMControl reacher.
 
-Jacobian-transpose operational-space PD: a = clip(kp * J^T (target - finger) - kd * qvel).
-It is smooth and deterministic, which makes its demonstrations easy to clone.
+Analytic two-link inverse kinematics gives the joint angles that put the fingertip on the target;
+a joint-space PD drives the arm there: a = clip(kp * (q_target - q) - kd * qvel). Low gains keep
+the actions smooth, which is what makes its demonstrations clone (state-BC 92% of the oracle at
+kp 3, 78-84% at kp 10).
+
+It replaced a Jacobian-transpose PD on the fingertip (kp 200, kd 0.3), whose saturated torques fell
+into limit cycles when the target was near the base: over seeds 1000-1099 that one returned 955.1
+(lowest 331.0), this one 984 (lowest 968); `bench/oracle_returns.py dmc_reacher_easy` measures it.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-import mujoco
 import numpy as np
 
 
-class ReacherJacobianOracle:
+class ReacherIkOracle:
     version = "1"
 
-    def __init__(self, kp: float = 200.0, kd: float = 0.3):
+    def __init__(self, kp: float = 3.0, kd: float = 0.3):
         self.kp, self.kd = float(kp), float(kd)
-        self._jacp: np.ndarray | None = None
 
     def describe(self) -> dict[str, Any]:
-        return {"kind": "reacher_jacobian", "version": self.version, "kp": self.kp, "kd": self.kd,
+        return {"kind": "reacher_ik", "version": self.version, "kp": self.kp, "kd": self.kd,
                 "sha256": None}
 
     def reset(self, env) -> None:
-        self._jacp = np.zeros((3, env.physics.model.nv))
+        pass
 
     def act(self, env) -> np.ndarray:
-        model, data = env.physics.model.ptr, env.physics.data.ptr
-        finger = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "finger")
-        target = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "target")
-        error = data.geom_xpos[target, :2] - data.geom_xpos[finger, :2]
-        mujoco.mj_jacGeom(model, data, self._jacp, None, finger)
-        action = self.kp * self._jacp[:2].T @ error - self.kd * data.qvel
-        return np.clip(action, -1.0, 1.0).astype(np.float32)
+        physics = env.physics
+        q, qvel = physics.data.qpos, physics.data.qvel
+        q_target = joint_target(physics, q)
+        return np.clip(self.kp * (q_target - q) - self.kd * qvel, -1.0, 1.0).astype(np.float32)
+
+
+def joint_target(physics, q: np.ndarray) -> np.ndarray:
+    """Shoulder and wrist angles that put the fingertip on the target, the wrist bent as in `q`.
+
+    Keeping the wrist's bend (elbow-up or -down, the sign of its angle) makes the target a simple
+    function of the state, which clones better than choosing the nearer of the two solutions
+    (state-BC on 20 demos: 92% of the oracle against 84%, same gains and DART noise).
+    """
+    upper = physics.named.model.body_pos["hand", 0]  # shoulder -> wrist
+    lower = physics.named.model.body_pos["finger", 0]  # wrist -> fingertip
+    x, y = physics.named.data.geom_xpos["target", :2] - physics.named.data.xpos["arm", :2]
+    cos_wrist = np.clip((x * x + y * y - upper**2 - lower**2) / (2 * upper * lower), -1.0, 1.0)
+    wrist = np.arccos(cos_wrist) * (1.0 if q[1] >= 0 else -1.0)
+    shoulder = np.arctan2(y, x) - np.arctan2(lower * np.sin(wrist), upper + lower * np.cos(wrist))
+    shoulder = q[0] + (shoulder - q[0] + np.pi) % (2 * np.pi) - np.pi  # the shoulder is unlimited
+    return np.array([shoulder, wrist])

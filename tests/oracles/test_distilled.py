@@ -11,7 +11,7 @@ from lfs_lerobot.oracles import make_oracle
 from lfs_lerobot.oracles.cache import training_env
 from lfs_lerobot.oracles.distilled import FIRST_SEED, dagger
 
-TEACHER = {"kind": "reacher_jacobian"}
+TEACHER = {"kind": "reacher_ik"}
 SPEC = {"kind": "distilled", "task": "reacher_easy", "teacher": TEACHER, "iterations": 2,
         "episodes_per_iteration": 1, "bc_steps": 100, "episode_length": 30}
 

@@ -1,7 +1,9 @@
+import mujoco
 import numpy as np
 
 from lfs_lerobot.envs.dmc import DmcEnv
 from lfs_lerobot.oracles import make_oracle
+from lfs_lerobot.oracles.reacher import joint_target
 from lfs_lerobot.presets import load_preset
 
 
@@ -28,8 +30,30 @@ def test_reacher_oracle_is_clearly_better_than_random():
     assert np.mean(oracle_returns) > np.mean(random_returns) + 100
 
 
+def test_joint_target_puts_the_fingertip_on_the_target():
+    env = DmcEnv("reacher_easy", cameras=(), action_repeat=2)
+    physics = env.physics
+    for seed in range(5):
+        env.reset(seed=seed)
+        physics.data.qpos[:] = joint_target(physics, physics.data.qpos.copy())
+        mujoco.mj_forward(physics.model.ptr, physics.data.ptr)
+        error = physics.named.data.geom_xpos["finger", :2] - physics.named.data.geom_xpos["target", :2]
+        assert np.linalg.norm(error) < 1e-6
+
+
+def test_reaches_targets_near_the_base():
+    # Seeds whose targets lie close to the base, where a Jacobian-transpose PD on the fingertip
+    # circled for hundreds of steps (returns 331-650); the reward is 1 per control step on target.
+    env = DmcEnv("reacher_easy", cameras=(), action_repeat=2)
+    oracle = make_oracle(load_preset("dataset", "dmc_reacher_easy")["oracle"])
+    for seed in (1030, 1040, 1065):
+        env.reset(seed=seed)
+        oracle.reset(env)
+        assert episode_return(env, lambda: oracle.act(env), seed, steps=500) > 950
+
+
 def test_unknown_oracle_kind_lists_the_valid_ones():
     import pytest
 
-    with pytest.raises(ValueError, match="reacher_jacobian"):
+    with pytest.raises(ValueError, match="reacher_ik"):
         make_oracle({"kind": "nope"})
