@@ -10,7 +10,7 @@ env:                      # fields of the LeRobot EnvConfig `lfs_dmc` (--env.<ke
 oracle:                   # state-based SAC trained here on first use, cached by its settings (lfs_lerobot/oracles/sac.py)
   kind: sac               # MPPI (samples 32, horizon 15) reached 846: 3 of 20 episodes never stood up
   task: walker_stand
-  steps: 150000           # environment steps of training (42 min on a shared core; 100k: 969, under the 971 reference)
+  steps: 300000           # environment steps of training (77 min on a shared core; 150k: 966.1 over 100 episodes, one fall)
   seed: 0
   action_repeat: 2        # must match env: (the expert is trained on the same env)
   episode_length: 500
