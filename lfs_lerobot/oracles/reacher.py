@@ -7,7 +7,7 @@ kp 3, 89% at kp 5, 82% at kp 10).
 
 It replaced a Jacobian-transpose PD on the fingertip (kp 200, kd 0.3), whose saturated torques fell
 into limit cycles when the target was near the base: over seeds 1000-1099 that one returned 955.1
-(lowest 331.0), this one 984 (lowest 968); `bench/oracle_returns.py dmc_reacher_easy` measures it.
+(lowest 331.0), this one 983.9 (lowest 967.0); `bench/oracle_returns.py dmc_reacher_easy` measures it.
 """
 
 from __future__ import annotations
