@@ -21,9 +21,6 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-FIRST_SEED = 1000  # lerobot-eval's seeds
-
-
 def oracle_episodes(preset_name: str, episodes: int) -> dict:
     from lfs_lerobot.oracles import make_oracle
     from lfs_lerobot.oracles.learnability import true_state_episodes
@@ -31,8 +28,7 @@ def oracle_episodes(preset_name: str, episodes: int) -> dict:
 
     preset = load_preset("dataset", preset_name)
     oracle = make_oracle(preset["oracle"])
-    returns, successes = true_state_episodes(oracle.act, preset["env"], episodes, FIRST_SEED,
-                                             reset=oracle.reset)
+    returns, successes = true_state_episodes(oracle.act, preset["env"], episodes, reset=oracle.reset)
     return {"preset": preset_name, "oracle": oracle.describe(), "episodes": episodes,
             "mean_return": float(np.mean(returns)), "std_return": float(np.std(returns)),
             "min_return": float(np.min(returns)), "max_return": float(np.max(returns)),
