@@ -94,11 +94,13 @@ class RandomActions:
 DMC_PRESETS = [n for n in preset_names("dataset") if load_preset("dataset", n)["env"]["type"] == "lfs_dmc"]
 
 
+@pytest.mark.parametrize("render_quality", ["default", "fast"])
 @pytest.mark.parametrize("preset", DMC_PRESETS)
-def test_eval_env_renders_the_frames_the_dataset_recorded(preset):
+def test_eval_env_renders_the_frames_the_dataset_recorded(preset, render_quality):
     """LeRobot's make_env (what lerobot-eval uses) must see exactly the collection's frames."""
     spec = load_preset("dataset", preset)
-    env_cfg = make_env_config({**spec["env"], "image_size": 32, "episode_length": 4})
+    env_cfg = make_env_config({**spec["env"], "image_size": 32, "episode_length": 4,
+                               "render_quality": render_quality})
     episode = rollout(make_env(env_cfg), RandomActions(), seed=0)  # any actions will do
     camera = env_cfg.cameras[0]
     vec = lerobot_make_env(env_cfg, n_envs=1)["lfs_dmc"][0]

@@ -21,6 +21,8 @@ COMMAND = Command(
         "seed": "seed of episode 0; episode i uses seed + i (default: the preset's)",
         "image_size": "square frame side in pixels (default: the preset's)",
         "episode_length": "policy steps per episode (default: the preset's)",
+        "render_quality": "default (the simulators' own rendering) or fast (no shadows, reflections or "
+                          "multisampling: for CPU-sized datasets); evaluation renders the same way",
         "keep_only_successful": "true/false: retry seeds until the oracle succeeds",
         "action_noise": "std of noise added to executed actions, labels stay the oracle's (DART)",
     },

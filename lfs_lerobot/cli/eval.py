@@ -26,6 +26,7 @@ COMMAND = Command(
         "image_size": "with dataset=: select the dataset collected at this frame size",
         "episode_length": "with dataset=: select the dataset collected with this episode length; "
                           "with robot=: commands per trial (default 50)",
+        "render_quality": "select the dataset collected with this render setting (default or fast)",
         "episodes": "evaluation episodes (default 10)",
         "batch_size": "parallel envs (default: min(episodes, cores); 1 with viz=)",
         "seed": "seed of the first evaluation episode (default 1000, LeRobot's)",

@@ -7,10 +7,12 @@ from pathlib import Path
 from typing import Any
 
 from lfs_lerobot.collect import read_metadata
+from lfs_lerobot.envs.render_quality import RENDER_QUALITIES
 from lfs_lerobot.presets import PresetError, load_preset
 
 # Overrides that change the recorded observations, so they get their own dataset folder.
-ENV_OVERRIDES = ("image_size", "episode_length")
+ENV_OVERRIDES = ("image_size", "episode_length", "render_quality")
+INT_OVERRIDES = ("image_size", "episode_length")
 
 
 def lerobot_home() -> Path:
@@ -20,21 +22,26 @@ def lerobot_home() -> Path:
 
 
 def env_settings(name: str, values: dict[str, str]) -> dict[str, Any]:
-    """The preset's env settings with `image_size=` / `episode_length=` applied."""
+    """The preset's env settings with `image_size=` / `episode_length=` / `render_quality=` applied."""
     env = load_preset("dataset", name)["env"]
     for key in ENV_OVERRIDES:
         if key in values:
             try:
-                env[key] = int(values[key])
+                env[key] = int(values[key]) if key in INT_OVERRIDES else values[key]
             except ValueError:
                 raise PresetError(f"{key}={values[key]} is not an integer.") from None
+    if env.get("render_quality", "default") not in RENDER_QUALITIES:
+        raise PresetError(f"render_quality={env['render_quality']}: valid settings are "
+                          f"{', '.join(RENDER_QUALITIES)}.")
     return env
 
 
 def default_root(name: str, values: dict[str, str]) -> Path:
     base = load_preset("dataset", name)["env"]
     env = env_settings(name, values)
-    suffix = "".join(f"-{key}{env[key]}" for key in ENV_OVERRIDES if env[key] != base[key])
+    unset = {"render_quality": "default"}  # a preset without the key renders at the default
+    changed = [key for key in ENV_OVERRIDES if env.get(key, unset.get(key)) != base.get(key, unset.get(key))]
+    suffix = "".join(f"-{key}{env[key]}" if key in INT_OVERRIDES else f"-{env[key]}" for key in changed)
     return lerobot_home() / "lfs" / f"{name}{suffix}"
 
 

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from lfs_lerobot.cli import collect, train
 from lfs_lerobot.cli.args import Command
+from lfs_lerobot.cli.resolve import ENV_OVERRIDES
 from lfs_lerobot.presets import PresetError, load_preset
 
 COMMAND = Command(
@@ -56,7 +57,7 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
         data["root"] = values["root"]
     if collect.run(data, []) != 0:
         raise PresetError(f"Collecting the dataset of study '{name}' failed.")
-    selection = {k: v for k, v in data.items() if k in ("dataset", "root", "image_size", "episode_length")}
+    selection = {k: v for k, v in data.items() if k in ("dataset", "root", *ENV_OVERRIDES)}
     results: dict[str, list[dict]] = {}
     for policy in study["policies"]:
         for seed in study["seeds"]:

@@ -23,6 +23,7 @@ COMMAND = Command(
         "root": "dataset folder (default: $HF_LEROBOT_HOME/lfs/<dataset>[-overrides])",
         "image_size": "select the dataset collected at this frame size",
         "episode_length": "select the dataset collected with this episode length",
+        "render_quality": "select the dataset collected with this render setting (default or fast)",
         "output_dir": "run folder (default: runs/<policy>-<dataset>-seed<seed>)",
         "seed": "training seed (default 1000, LeRobot's)",
         "steps": "optimizer steps (default: from the preset's epochs)",

@@ -21,6 +21,7 @@ COMMAND = Command(
         "root": "dataset folder (default: $HF_LEROBOT_HOME/lfs/<dataset>[-overrides])",
         "image_size": "select the dataset collected at this frame size",
         "episode_length": "select the dataset collected with this episode length",
+        "render_quality": "select the dataset collected with this render setting (default or fast)",
         "episode": "episode index (default 0)",
         "save": "write an .rrd file instead of opening a viewer (headless)",
         "serve": "true: serve over gRPC + web viewer for a remote machine, print the URL",

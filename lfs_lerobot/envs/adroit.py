@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
+from lfs_lerobot.envs.render_quality import check_render_quality, fast_model, fast_scene
+
 
 @dataclass(frozen=True)
 class AdroitTask:
@@ -59,6 +61,7 @@ class AdroitEnv(gym.Env):
         cameras: tuple[str, ...] | list[str] = ("fixed", "vil_camera"),
         image_size: int = 256,
         render_mode: str = "rgb_array",
+        render_quality: str = "default",
     ):
         import gymnasium_robotics  # noqa: F401  (registers the Adroit ids)
 
@@ -70,6 +73,7 @@ class AdroitEnv(gym.Env):
         self.cameras = tuple(cameras)
         self.image_size = int(image_size)
         self.render_mode = render_mode
+        self.render_quality = check_render_quality(render_quality)
         # The raw env, without gym.make's 200-step TimeLimit and checkers; it renders nothing itself
         # (its width/height only size the model's offscreen buffer, which our renderer draws into).
         size = max(self.image_size, 1)
@@ -103,7 +107,11 @@ class AdroitEnv(gym.Env):
         if self._renderer is None:
             import mujoco
 
+            if self.render_quality == "fast":
+                fast_model(self.model)
             self._renderer = mujoco.Renderer(self.model, self.image_size, self.image_size)
+            if self.render_quality == "fast":
+                fast_scene(self._renderer.scene)
         frames = {}
         for cam in self.cameras:
             self._renderer.update_scene(self.data, camera=cam)

@@ -55,6 +55,9 @@ class LfsEnvConfig(EnvConfig):
     cameras: list[str] = field(default_factory=lambda: ["fixed"])
     image_size: int = 256
     episode_length: int = 500  # policy steps per episode
+    # "default": the simulators' own rendering; "fast": no shadows, reflections or multisampling
+    # (lfs_lerobot/envs/render_quality.py). Recorded by datasets, so evaluation renders the same way.
+    render_quality: str = "default"
     # Write every evaluation episode to this Rerun file (sync envs only: one recording per process).
     rerun_path: str | None = None
 
@@ -77,12 +80,14 @@ class LfsEnvConfig(EnvConfig):
     @property
     def gym_kwargs(self) -> dict:
         return {"task": self.task, "cameras": list(self.cameras), "image_size": self.image_size,
-                "max_episode_steps": self.episode_length, "rerun_path": self.rerun_path}
+                "max_episode_steps": self.episode_length, "rerun_path": self.rerun_path,
+                "render_quality": self.render_quality}
 
     def recorded_settings(self) -> dict:
         """The fields a dataset records and `lerobot train/eval` pass back as `--env.<key>`."""
         return {"type": self.type, "task": self.task, "cameras": list(self.cameras),
-                "image_size": self.image_size, "episode_length": self.episode_length}
+                "image_size": self.image_size, "episode_length": self.episode_length,
+                "render_quality": self.render_quality}
 
 
 @EnvConfig.register_subclass("lfs_dmc")

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
+from lfs_lerobot.envs.render_quality import check_render_quality, fast_model
+
 
 @dataclass(frozen=True)
 class DmcTask:
@@ -58,6 +60,7 @@ class DmcEnv(gym.Env):
         image_size: int = 256,
         action_repeat: int = 2,
         render_mode: str = "rgb_array",
+        render_quality: str = "default",
     ):
         from dm_control import suite
 
@@ -71,6 +74,12 @@ class DmcEnv(gym.Env):
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "render_fps": dmc_fps(task, action_repeat)}
         self._env = suite.load(spec.domain, spec.task, task_kwargs={"random": 0})
+        self.render_quality = check_render_quality(render_quality)
+        self._render_flags = None
+        if self.render_quality == "fast":
+            # Read when dm_control makes its rendering context (the first render), so set before it.
+            fast_model(self._env.physics.model.ptr)
+            self._render_flags = {"shadow": False, "reflection": False}
         action_spec = self._env.action_spec()
         self.action_space = gym.spaces.Box(
             action_spec.minimum.astype(np.float32), action_spec.maximum.astype(np.float32), dtype=np.float32
@@ -104,7 +113,9 @@ class DmcEnv(gym.Env):
         # dm_control returns a flipped view; hand out plain arrays.
         size = self.image_size
         render = self.physics.render
-        return {cam: np.ascontiguousarray(render(size, size, camera_id=cam)) for cam in self.cameras}
+        flags = self._render_flags
+        return {cam: np.ascontiguousarray(render(size, size, camera_id=cam, render_flag_overrides=flags))
+                for cam in self.cameras}
 
     def _observation(self) -> dict:
         self._last_obs = {"pixels": self.render_cameras()}

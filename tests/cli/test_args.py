@@ -2,6 +2,7 @@ import pytest
 
 from lfs_lerobot.cli import main
 from lfs_lerobot.cli.args import flag_value
+from lfs_lerobot.presets import PresetError
 
 
 def run(capsys, *argv):
@@ -56,3 +57,14 @@ def test_flag_values_are_draccus_syntax():
     assert flag_value(["fixed", "vil_camera"]) == "[fixed,vil_camera]"
     assert flag_value(False) == "false"
     assert flag_value(0.5) == "0.5"
+
+
+def test_render_quality_selects_its_own_dataset_folder_and_is_validated():
+    from lfs_lerobot.cli.resolve import default_root, env_settings
+
+    assert default_root("dmc_reacher_easy", {"render_quality": "fast", "image_size": "84"}).name == \
+        "dmc_reacher_easy-image_size84-fast"
+    assert default_root("dmc_reacher_easy", {"render_quality": "default"}).name == "dmc_reacher_easy"
+    assert env_settings("dmc_reacher_easy", {"render_quality": "fast"})["render_quality"] == "fast"
+    with pytest.raises(PresetError, match="render_quality=ultra: valid settings are default, fast"):
+        env_settings("dmc_reacher_easy", {"render_quality": "ultra"})

@@ -50,6 +50,8 @@ class LfsXarmSimEnvConfig(LfsEnvConfig):
                 f"env robot={self.robot} is a {fields_['type']} preset; lfs_xarm_sim needs an "
                 "xarm_sim (twin) preset such as xarm7_sim."
             )
+        if self.render_quality != "default":  # the twin renders through its robot preset's scene
+            raise ValueError(f"render_quality={self.render_quality!r}: the xArm twin renders at 'default'.")
         camera = fields_.get("camera_name", "front")
         if list(self.cameras) != [camera]:
             raise ValueError(f"The twin renders one camera, '{camera}'; got cameras={list(self.cameras)}.")
@@ -64,7 +66,9 @@ class LfsXarmSimEnvConfig(LfsEnvConfig):
 
     @property
     def gym_kwargs(self) -> dict:
-        return {**super().gym_kwargs, "episode_length": self.episode_length, "robot": self.robot}
+        kwargs = {**super().gym_kwargs, "episode_length": self.episode_length, "robot": self.robot}
+        del kwargs["render_quality"]
+        return kwargs
 
     def recorded_settings(self) -> dict:
         return {**super().recorded_settings(), "robot": self.robot}
