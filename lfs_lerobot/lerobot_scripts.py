@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shlex
 import shutil
 import subprocess
@@ -19,9 +20,12 @@ def script_path(name: str) -> str:
     return found
 
 
-def run_script(name: str, args: list[str]) -> int:
-    print(f"Equivalent LeRobot command:\n  {shlex.join([name, *args])}\n", flush=True)
-    process = subprocess.Popen([script_path(name), *args])
+def run_script(name: str, args: list[str], env: dict[str, str] | None = None) -> int:
+    """Run LeRobot's `name` script; `env`: extra environment variables, shown with the command."""
+    shown = " ".join(f"{k}={v}" for k, v in (env or {}).items())
+    print(f"Equivalent LeRobot command:\n  {(shown + ' ') if shown else ''}{shlex.join([name, *args])}\n",
+          flush=True)
+    process = subprocess.Popen([script_path(name), *args], env={**os.environ, **env} if env else None)
     try:
         return process.wait()
     except KeyboardInterrupt:

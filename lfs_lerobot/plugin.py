@@ -1,6 +1,7 @@
 """Registration of our types with LeRobot's registries (import = registration)."""
 
 import importlib
+import os
 
 # Modules whose import registers a LeRobot config subclass (and the gym ids they need).
 REGISTERING_MODULES = (
@@ -14,6 +15,11 @@ REGISTERING_MODULES = (
 
 
 def register_all() -> None:
-    """Import every registering module; cheap (no simulator or torch model is built)."""
+    """Import every registering module; cheap (no simulator or torch model is built). With
+    LFS_FRAME_CACHE=1, LeRobot's dataset reads video frames through lfs_lerobot.frame_cache."""
     for name in REGISTERING_MODULES:
         importlib.import_module(name)
+    if os.environ.get("LFS_FRAME_CACHE") == "1":
+        from lfs_lerobot import frame_cache
+
+        frame_cache.enable()

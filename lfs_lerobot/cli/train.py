@@ -39,6 +39,8 @@ COMMAND = Command(
         "encoder_weights": "pre-trained encoders: the checkpoint in its published format (PVR fused: a "
                            "folder of its files; default: download the published file)",
         "random_weights": "pre-trained encoders: true runs with a random encoder (marked in config.json)",
+        "frame_cache": "true (default): decode each video once, whole, and train on frames read from "
+                       "that cache (lfs_lerobot/frame_cache.py; the same frames); false: seek in the video",
     },
     required=("policy", "dataset"),
     passthrough="lerobot-train",
@@ -150,7 +152,8 @@ def lerobot_train_args(values: dict[str, str]) -> list[str]:
 
 def run(values: dict[str, str], passthrough: list[str]) -> int:
     plan = TrainPlan(values)
-    code = run_script("lerobot-train", plan.lerobot_train_args() + passthrough)
+    env = {"LFS_FRAME_CACHE": "1"} if as_bool(values, "frame_cache", True) else None
+    code = run_script("lerobot-train", plan.lerobot_train_args() + passthrough, env)
     if code == 0 and not plan.has_env:
         task = plan.dataset.metadata.get("task", "reach")
         print(f"\nRecorded on a real robot, so no simulator evaluation; evaluate on the arm with:\n"

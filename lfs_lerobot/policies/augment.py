@@ -53,6 +53,45 @@ def random_shift(
     return out.view(b, t, c, h, w)
 
 
+def shift_and_crop(
+    stack: torch.Tensor,
+    pad: int,
+    size: int,
+    generator: torch.Generator | None = None,
+    shifts: torch.Tensor | None = None,
+) -> torch.Tensor:
+    """`center_crop(random_shift(stack, pad, ...), size)` with the same draw, in one copy, as
+    channels-last frames (see `channels_last_frames`).
+
+    When the crop's margin is at least `pad`, the shifted window never reaches the replicated border:
+    each sample's output is a plain window of its input, offset by (margin - pad + shift), so no
+    padded copy is made. Otherwise the two steps run as written.
+    """
+    b, t, c, h, w = stack.shape
+    top, left = (h - size) // 2, (w - size) // 2
+    if pad > min(top, left):
+        return channels_last_frames(center_crop(random_shift(stack, pad, generator, shifts), size))
+    if shifts is None:
+        shifts = torch.randint(0, 2 * pad + 1, (b, 2), device=stack.device, generator=generator)
+    out = torch.empty((b * t, c, size, size), dtype=stack.dtype, device=stack.device,
+                      memory_format=torch.channels_last).view(b, t, c, size, size)
+    rows = (shifts[:, 0] + top - pad).tolist()
+    cols = (shifts[:, 1] + left - pad).tolist()
+    for i, (row, col) in enumerate(zip(rows, cols, strict=True)):
+        out[i].copy_(stack[i, ..., row : row + size, col : col + size])
+    return out
+
+
+def channels_last_frames(stack: torch.Tensor) -> torch.Tensor:
+    """(B, T, C, H, W) as a view of a channels-last (B*T, C, H, W) tensor: oneDNN's convolutions and
+    batch norm run faster on it, and `stack.flatten(0, 1)` stays a view. A copy unless already so."""
+    b, t, c, h, w = stack.shape
+    frames = stack.reshape(b * t, c, h, w)
+    if frames.is_contiguous(memory_format=torch.channels_last):
+        return stack
+    return frames.contiguous(memory_format=torch.channels_last).view(b, t, c, h, w)
+
+
 def center_crop(images: torch.Tensor, size: int) -> torch.Tensor:
     """Center crop of the last two dims to size x size."""
     h, w = images.shape[-2:]

@@ -17,10 +17,10 @@ CAMERA = "observation.images.top"
 SIZE, ACTION_DIM = 64, 4
 
 
-def build_policy(policy_type: str, **overrides) -> LfsPolicy:
+def build_policy(policy_type: str, size: int = SIZE, **overrides) -> LfsPolicy:
     """make_policy from a stand-in dataset metadata (only `features` and `stats` are read)."""
     features = {
-        CAMERA: {"dtype": "video", "shape": (SIZE, SIZE, 3), "names": ["height", "width", "channels"]},
+        CAMERA: {"dtype": "video", "shape": (size, size, 3), "names": ["height", "width", "channels"]},
         ACTION: {"dtype": "float32", "shape": (ACTION_DIM,), "names": None},
     }
     cfg = make_policy_config(policy_type, device="cpu", push_to_hub=False, **overrides)

@@ -144,3 +144,16 @@ def test_overlay_policy_reads_overlay_dir(tmp_path):
     loss, _ = policy.train()(random_batch())
     assert torch.isfinite(loss)
     assert policy.overlay_bank(torch.device("cpu")).shape == (2, 3, policy.crop_size, policy.crop_size)
+
+
+@pytest.mark.parametrize(("side", "pad", "size"), [(16, 2, 12), (16, 3, 12), (84, 4, 74), (16, 4, 14)])
+def test_shift_and_crop_equals_shift_then_center_crop_exactly(side, pad, size):
+    """One copy into channels-last frames, the same pixels; (16, 4, 14): the margin (1) is under the
+    pad, so the window reaches the replicated border and the two-step path runs."""
+    from lfs_lerobot.policies.augment import shift_and_crop
+
+    stack = torch.rand(5, 3, 3, side, side, generator=torch.Generator().manual_seed(0))
+    shifts = torch.randint(0, 2 * pad + 1, (5, 2), generator=torch.Generator().manual_seed(1))
+    fast = shift_and_crop(stack, pad, size, shifts=shifts)
+    assert torch.equal(fast, center_crop(random_shift(stack, pad, shifts=shifts), size))
+    assert fast.flatten(0, 1).is_contiguous(memory_format=torch.channels_last)

@@ -169,3 +169,40 @@ def build_policy_at(size: int) -> LfsPolicy:
         output_features={ACTION: PolicyFeature(type=FeatureType.ACTION, shape=(ACTION_DIM,))},
     )  # fmt: skip
     return get_policy_class("lfs_aug")(config)
+
+
+def plain_path_loss(policy: LfsPolicy, batch: dict) -> torch.Tensor:
+    """The training step written out as the paper describes it, in PyTorch's default layout: pad and
+    shift (replicate), then center crop, then the ConvNet per frame, Flare fusion and the MLP."""
+    from lfs_lerobot.policies.augment import center_crop, random_shift
+    from lfs_lerobot.policies.flare import flare_fuse
+
+    stack = batch[CAMERA]
+    if policy.shift_pad:
+        stack = random_shift(stack, policy.shift_pad)
+    frames = center_crop(stack, policy.crop_size).contiguous()
+    b, t = frames.shape[:2]
+    features = policy.encoder(frames.flatten(0, 1)).view(b, t, -1)
+    pred = policy.head(flare_fuse(features))
+    return ((pred - batch[ACTION]) ** 2).mean()
+
+
+@pytest.mark.parametrize(("policy_type", "size"), [("lfs_aug", SIZE), ("lfs", SIZE), ("lfs_aug", 84)])
+def test_fast_training_step_gives_the_plain_paths_outputs_and_gradients(policy_type, size):
+    """The default (channels-last, shift and crop in one copy) step against the plain one, same draw."""
+    policy = build_policy(policy_type, size)
+    g = torch.Generator().manual_seed(3)
+    batch = {CAMERA: torch.rand(6, 3, 3, size, size, generator=g),
+             ACTION: torch.rand(6, ACTION_DIM, generator=g)}
+    policy.train()
+    results = []
+    for loss_of in (lambda: policy(batch)[0], lambda: plain_path_loss(policy, batch)):
+        policy.zero_grad()
+        torch.manual_seed(11)  # the same shifts for both paths
+        loss = loss_of()
+        loss.backward()
+        results.append((loss.detach(), [p.grad.clone() for p in policy.parameters()]))
+    (fast_loss, fast_grads), (plain_loss, plain_grads) = results
+    torch.testing.assert_close(fast_loss, plain_loss, rtol=1e-5, atol=1e-6)
+    for fast, plain in zip(fast_grads, plain_grads, strict=True):
+        torch.testing.assert_close(fast, plain, rtol=1e-4, atol=1e-5)

@@ -14,10 +14,12 @@ from torch import nn
 from lfs_lerobot.encoders.convnet import ConvNetEncoder
 from lfs_lerobot.policies.augment import (
     center_crop,
+    channels_last_frames,
     color_jitter,
     overlay_images,
     random_overlay,
     random_shift,
+    shift_and_crop,
 )
 from lfs_lerobot.policies.flare import flare_fuse
 from lfs_lerobot.policies.lfs.configuration_lfs import (
@@ -142,10 +144,19 @@ class LfsPolicy(FrameStackPolicy):
         self.encoder = ConvNetEncoder(self.crop_size, config.num_conv_layers, config.num_filters)
         self.build_head(self.encoder.out_dim)
 
+    def augment(self, stack: torch.Tensor) -> torch.Tensor:
+        """Random shift and center crop in one copy, into channels-last frames (the ConvNet's fast
+        layout); the same pixels as `prepare(random_shift(stack))`."""
+        if self.training and self.shift_pad:
+            return self.photometric(shift_and_crop(stack, self.shift_pad, self.crop_size))
+        return self.prepare(stack)
+
     def prepare(self, stack: torch.Tensor) -> torch.Tensor:
+        return self.photometric(channels_last_frames(center_crop(stack, self.crop_size)))
+
+    def photometric(self, stack: torch.Tensor) -> torch.Tensor:
         cfg = self.config
         # Photometric ops after the crop: fewer pixels, and the overlay matches the encoder's input.
-        stack = center_crop(stack, self.crop_size)
         if not self.training:
             return stack
         if cfg.augmentation == "jitter":

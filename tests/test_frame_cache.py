@@ -1,0 +1,53 @@
+"""The decoded-frame cache gives LeRobot's dataset the frames its own video decoding gives."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+import torch
+from lerobot.datasets import LeRobotDataset, dataset_reader
+
+from lfs_lerobot import frame_cache
+
+CAMERA = "observation.images.fixed"
+
+
+@pytest.fixture
+def cache_home(tmp_path, monkeypatch):
+    import lerobot.utils.constants
+
+    monkeypatch.setattr(lerobot.utils.constants, "HF_LEROBOT_HOME", tmp_path)
+    monkeypatch.setattr(frame_cache, "_opened", {})
+    monkeypatch.setattr(dataset_reader, "decode_video_frames", dataset_reader.decode_video_frames)
+    return tmp_path
+
+
+@pytest.mark.parametrize("return_uint8", [False, True])
+def test_cached_frames_equal_lerobots_video_decoding(tiny_reacher_dataset, cache_home, return_uint8):
+    stack = {CAMERA: [-2 / 25, -1 / 25, 0.0]}  # a frame stack, padded at episode starts
+
+    def items() -> list[dict]:
+        ds = LeRobotDataset("lfs/dmc_reacher_easy", root=tiny_reacher_dataset, delta_timestamps=stack,
+                            return_uint8=return_uint8)
+        return [ds[i] for i in range(len(ds))]
+
+    decoded = items()
+    frame_cache.enable()
+    cached = items()
+    for plain, fast in zip(decoded, cached, strict=True):
+        assert fast[CAMERA].dtype == plain[CAMERA].dtype
+        assert torch.equal(fast[CAMERA], plain[CAMERA])
+        assert torch.equal(fast[f"{CAMERA}_is_pad"], plain[f"{CAMERA}_is_pad"])
+    assert len(list((cache_home / "lfs" / "frame_cache").glob("*.npy"))) == 1  # one video file
+
+
+def test_plugin_enables_the_cache_only_when_asked():
+    probe = ("import lerobot_policy_lfs; from lerobot.datasets import dataset_reader; "
+             "print(dataset_reader.decode_video_frames.__module__)")
+    for value, module in (("1", "lfs_lerobot.frame_cache"), ("0", "lerobot.datasets.video_utils")):
+        out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True,
+                             env={**os.environ, "LFS_FRAME_CACHE": value})
+        assert out.stdout.strip() == module
