@@ -1,7 +1,8 @@
 """The paper's evaluation protocol: evaluate every few epochs, report the mean of the 3 best.
 
 `lerobot-train` saves a checkpoint at every evaluation point; each one is then evaluated by
-`lerobot-eval` on the same fixed seeds, and the results go to `<run>/protocol.json`.
+LeRobot's evaluation loop (lfs_lerobot/evaluation.py: one process, envs across the cores) on the
+same fixed seeds, and the results go to `<run>/protocol.json`.
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from lfs_lerobot.lerobot_scripts import run_script
+from lfs_lerobot.evaluation import Evaluator
 
 TOP_K = 3
 
@@ -21,22 +22,30 @@ def checkpoints(run_dir: Path) -> list[Path]:
     return [p / "pretrained_model" for p in sorted(found, key=lambda p: int(p.name))]
 
 
-def evaluate_checkpoints(run_dir: Path, eval_args: list[str], steps_per_epoch: float) -> list[dict[str, Any]]:
-    """lerobot-eval on every checkpoint with the same `eval_args` (env, episodes, seed)."""
+def evaluate_checkpoints(run_dir: Path, env: dict[str, Any], episodes: int, seed: int, steps_per_epoch: float,
+                         device: str | None = None) -> list[dict[str, Any]]:
+    """Every checkpoint on the same `episodes` episodes seeded `seed`, `seed + 1`, ... in `env`."""
     results = []
-    for model in checkpoints(run_dir):
-        step = int(model.parent.name)
-        out = run_dir / "protocol" / f"step_{step:06d}"
-        info_file = out / "eval_info.json"
-        if not info_file.is_file():  # a re-run after an interruption skips finished evaluations
-            code = run_script("lerobot-eval", [f"--policy.path={model}", *eval_args, f"--output_dir={out}"])
-            if code != 0:
-                raise RuntimeError(f"lerobot-eval failed on {model} (exit {code}).")
-        overall = json.loads(info_file.read_text())["overall"]
-        results.append({"step": step, "epoch": round(step / steps_per_epoch, 2),
-                        "return": overall["avg_sum_reward"], "success": overall["pc_success"] / 100,
-                        "episodes": overall["n_episodes"]})
+    evaluator: Evaluator | None = None  # made at the first checkpoint not yet evaluated
+    try:
+        for model in checkpoints(run_dir):
+            step = int(model.parent.name)
+            out = run_dir / "protocol" / f"step_{step:06d}"
+            if not (out / "eval_info.json").is_file():  # a re-run after an interruption skips finished ones
+                evaluator = evaluator or Evaluator(env, episodes, seed, device=device)
+                evaluator.evaluate(model, out)
+            results.append(_result(out / "eval_info.json", step, steps_per_epoch))
+    finally:
+        if evaluator is not None:
+            evaluator.close()
     return results
+
+
+def _result(info_file: Path, step: int, steps_per_epoch: float) -> dict[str, Any]:
+    overall = json.loads(info_file.read_text())["overall"]
+    return {"step": step, "epoch": round(step / steps_per_epoch, 2),
+            "return": overall["avg_sum_reward"], "success": overall["pc_success"] / 100,
+            "episodes": overall["n_episodes"]}
 
 
 def summarize(results: list[dict[str, Any]], metric: str, max_return: float | None) -> dict[str, Any]:
@@ -60,9 +69,10 @@ def report(summary: dict[str, Any]) -> str:
     return "\n".join([*lines, line])
 
 
-def run_protocol(run_dir: Path, eval_args: list[str], steps_per_epoch: float, metric: str,
-                 max_return: float | None) -> dict[str, Any]:
-    summary = summarize(evaluate_checkpoints(run_dir, eval_args, steps_per_epoch), metric, max_return)
+def run_protocol(run_dir: Path, env: dict[str, Any], episodes: int, seed: int, steps_per_epoch: float,
+                 metric: str, max_return: float | None, device: str | None = None) -> dict[str, Any]:
+    results = evaluate_checkpoints(run_dir, env, episodes, seed, steps_per_epoch, device)
+    summary = summarize(results, metric, max_return)
     (run_dir / "protocol.json").write_text(json.dumps(summary, indent=2))
     print("\n" + report(summary) + f"\n(written to {run_dir / 'protocol.json'})")
     return summary

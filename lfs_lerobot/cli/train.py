@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+import shlex
 from pathlib import Path
 
 from lfs_lerobot.cli.args import Command, as_bool, as_int, flag_value
@@ -113,6 +114,7 @@ class TrainPlan:
             self.steps = evaluations * self.eval_every
         self.eval_episodes = as_int(values, "eval_episodes", self.eval_preset.get("episodes", 10))
         self.seed = as_int(values, "seed", 1000)
+        self.seed_eval = 1000  # LeRobot's first evaluation seed: fixed, so every checkpoint sees the same
         self.policy = {**preset["policy"], **dataset_preset.get("policy", {})}
         self.policy.update(encoder_overrides(self.policy["type"], values))
         marker = "-random-weights" if self.policy.get("random_weights") else ""
@@ -142,7 +144,7 @@ class TrainPlan:
 
     def lerobot_eval_args(self) -> list[str]:
         """Fixed evaluation seeds (LeRobot's 1000 + i) at every evaluation point."""
-        args = env_flags(self.dataset) + eval_flags(self.eval_episodes) + ["--seed=1000"]
+        args = env_flags(self.dataset) + eval_flags(self.eval_episodes) + [f"--seed={self.seed_eval}"]
         return args + ([f"--policy.device={self.values['device']}"] if "device" in self.values else [])
 
 
@@ -163,5 +165,9 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
     from lfs_lerobot.protocol import run_protocol
 
     metric, max_return = plan.eval_preset.get("metric", "return"), plan.eval_preset.get("max_return")
-    run_protocol(plan.output_dir, plan.lerobot_eval_args(), plan.steps_per_epoch, metric, max_return)
+    one = shlex.join(["lerobot-eval", "--policy.path=CHECKPOINT", *plan.lerobot_eval_args()])
+    print(f"Evaluating the checkpoints with LeRobot's evaluation loop in this process; for one checkpoint "
+          f"that is the same as:\n  {one}\n", flush=True)
+    run_protocol(plan.output_dir, plan.dataset.metadata["env"], plan.eval_episodes, plan.seed_eval,
+                 plan.steps_per_epoch, metric, max_return, plan.values.get("device"))
     return 0

@@ -1,0 +1,45 @@
+"""Evaluation across the cores gives each seed the result it gets when evaluated alone."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from lerobot.policies.factory import make_policy, make_policy_config, make_pre_post_processors
+
+import lerobot_policy_lfs  # noqa: F401  (registration)
+from lfs_lerobot.envs.configuration_envs import LfsDmcEnvConfig
+from lfs_lerobot.evaluation import Evaluator
+
+# walker-stand's reward is dense, so every seed (initial pose) and every action shows in the return.
+ENV = {"type": "lfs_dmc", "task": "walker_stand", "cameras": ["side"], "image_size": 32, "episode_length": 15}
+
+
+@pytest.fixture(scope="module")
+def saved_policy(tmp_path_factory):
+    """An untrained lfs_aug policy for the env, saved as lerobot-train saves a checkpoint."""
+    env_cfg = LfsDmcEnvConfig(**{k: v for k, v in ENV.items() if k != "type"})
+    cfg = make_policy_config("lfs_aug", device="cpu", push_to_hub=False)
+    policy = make_policy(cfg, env_cfg=env_cfg)
+    preprocessor, postprocessor = make_pre_post_processors(cfg, dataset_stats=None)
+    model_dir = tmp_path_factory.mktemp("policy")
+    for part in (policy, preprocessor, postprocessor):
+        part.save_pretrained(model_dir)
+    return model_dir
+
+
+def test_parallel_envs_give_each_seed_its_sequential_result(saved_policy, tmp_path):
+    per_seed = {}
+    for batch_size in (1, 2):
+        with Evaluator(ENV, episodes=4, seed=1000, batch_size=batch_size, device="cpu") as evaluator:
+            for repeat in range(2):  # the same envs serve several checkpoints: results do not drift
+                info = evaluator.evaluate(saved_policy, tmp_path / f"b{batch_size}-{repeat}")
+                per_seed[batch_size, repeat] = {e["seed"]: e["sum_reward"] for e in info["per_episode"]}
+    sequential = per_seed[1, 0]
+    assert list(sequential) == [1000, 1001, 1002, 1003]
+    assert len({round(r, 3) for r in sequential.values()}) == 4  # four different scenes
+    for key, returns in per_seed.items():
+        assert returns == pytest.approx(sequential, abs=1e-4), key
+    written = json.loads((tmp_path / "b2-0" / "eval_info.json").read_text())
+    assert written["overall"]["n_episodes"] == 4
+    assert written["overall"]["avg_sum_reward"] == pytest.approx(sum(per_seed[2, 0].values()) / 4)
