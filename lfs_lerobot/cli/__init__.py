@@ -5,6 +5,7 @@
     lerobot eval policy=runs/lfs_aug-dmc_reacher_easy-seed1 episodes=10
     lerobot viz dataset=dmc_reacher_easy episode=0 save=ep0.rrd
     lerobot study study=reacher_cpu
+    lerobot report studies=table2_reacher,table2_pen
     lerobot record robot=xarm7_sim task=reach teleop=scripted episodes=10
 """
 
@@ -17,7 +18,7 @@ from lfs_lerobot.cli.args import parse
 from lfs_lerobot.plugin import register_all
 from lfs_lerobot.presets import PresetError
 
-SUBCOMMANDS = ("collect", "train", "eval", "viz", "study", "record")
+SUBCOMMANDS = ("collect", "train", "eval", "viz", "study", "report", "record")
 
 
 def _usage() -> str:

@@ -10,7 +10,9 @@ from __future__ import annotations
 import json
 import shutil
 import statistics
+import time
 from pathlib import Path
+from typing import Any
 
 from lfs_lerobot.cli import collect, train
 from lfs_lerobot.cli.args import Command
@@ -48,6 +50,31 @@ def table(study: dict, results: dict[str, list[dict]]) -> str:
     return "\n".join(lines)
 
 
+def oracle_on_eval_seeds(study: dict, selection: dict[str, str], output_dir: Path) -> dict[str, Any] | None:
+    """The dataset's oracle, unperturbed, on the true state, on the runs' evaluation seeds (cached in
+    `oracle.json`); None for data without a simulated oracle (teleoperated)."""
+    cached = output_dir / "oracle.json"
+    if cached.is_file():
+        return json.loads(cached.read_text())
+    from lfs_lerobot.cli.resolve import resolve_dataset
+    from lfs_lerobot.oracles import make_oracle
+    from lfs_lerobot.oracles.learnability import true_state_episodes
+
+    dataset = resolve_dataset(selection)
+    preset = load_preset("dataset", study["dataset"])
+    if "oracle" not in preset or not dataset.metadata.get("env"):
+        return None
+    default_episodes = preset.get("eval", {}).get("episodes", 10)
+    episodes = int(study.get("train", {}).get("eval_episodes", default_episodes))
+    oracle = make_oracle(preset["oracle"])
+    env = dataset.metadata["env"]
+    returns, successes = true_state_episodes(oracle.act, env, episodes, reset=oracle.reset)
+    figure = {"return": sum(returns) / episodes, "success": sum(successes) / episodes, "episodes": episodes,
+              "first_seed": 1000, "returns": returns}
+    cached.write_text(json.dumps(figure, indent=2))
+    return figure
+
+
 def run(values: dict[str, str], passthrough: list[str]) -> int:
     name = values["study"]
     study = load_preset("study", name)
@@ -59,8 +86,8 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
         raise PresetError(f"Collecting the dataset of study '{name}' failed.")
     selection = {k: v for k, v in data.items() if k in ("dataset", "root", *ENV_OVERRIDES)}
     results: dict[str, list[dict]] = {}
-    for policy in study["policies"]:
-        for seed in study["seeds"]:
+    for seed in study["seeds"]:  # seed-major: a partly finished study already compares the policies
+        for policy in study["policies"]:
             run_dir = output_dir / f"{policy}-seed{seed}"
             report = run_dir / "protocol.json"
             if not report.is_file():
@@ -69,11 +96,17 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
                         "output_dir": str(run_dir), "protocol": "paper"}
                 if "device" in values:
                     args["device"] = values["device"]
+                start = time.time()
                 if train.run(args, passthrough) != 0:
                     raise PresetError(f"Training {policy} with seed {seed} failed; see the output above.")
+                summary = json.loads(report.read_text())
+                report.write_text(json.dumps({**summary, "wall_s": time.time() - start}, indent=2))
             results.setdefault(policy, []).append(json.loads(report.read_text()))
+    results = {policy: results[policy] for policy in study["policies"]}
     text = table(study, results)
     (output_dir / "study.md").write_text(text + "\n")
-    (output_dir / "study.json").write_text(json.dumps({"study": study, "results": results}, indent=2))
+    oracle = oracle_on_eval_seeds(study, selection, output_dir)
+    (output_dir / "study.json").write_text(json.dumps({"study": study, "results": results, "oracle": oracle},
+                                                      indent=2))
     print("\n" + text + f"\n\n(written to {output_dir / 'study.md'} and study.json)")
     return 0

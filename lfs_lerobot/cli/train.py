@@ -123,6 +123,7 @@ class TrainPlan:
         if self.output_dir.exists():
             raise PresetError(f"output_dir {self.output_dir} already exists; pass output_dir=<new folder> "
                               "(or --resume=true to continue that run).")
+        self.frame_cache = as_bool(values, "frame_cache", True)
         self.values = values
 
     def lerobot_train_args(self) -> list[str]:
@@ -140,6 +141,8 @@ class TrainPlan:
         args += [f"--steps={self.steps}", f"--seed={self.seed}", f"--output_dir={self.output_dir}",
                  "--env_eval_freq=0", f"--save_freq={self.eval_every}",
                  f"--log_freq={max(1, min(200, self.steps // 10))}", "--wandb.enable=false"]
+        if self.frame_cache:  # workers read the memory-mapped cache, no video decoder: forking is safe
+            args.append("--dataloader_multiprocessing_context=fork")
         return args
 
     def lerobot_eval_args(self) -> list[str]:
@@ -154,7 +157,7 @@ def lerobot_train_args(values: dict[str, str]) -> list[str]:
 
 def run(values: dict[str, str], passthrough: list[str]) -> int:
     plan = TrainPlan(values)
-    env = {"LFS_FRAME_CACHE": "1"} if as_bool(values, "frame_cache", True) else None
+    env = {"LFS_FRAME_CACHE": "1"} if plan.frame_cache else None
     code = run_script("lerobot-train", plan.lerobot_train_args() + passthrough, env)
     if code == 0 and not plan.has_env:
         task = plan.dataset.metadata.get("task", "reach")

@@ -1,0 +1,100 @@
+"""The Table 2 report from fabricated studies, against figures computed here by hand."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import matplotlib.image
+import pytest
+
+from lfs_lerobot.cli import main
+from lfs_lerobot.report import write_report
+
+T_975_DF2 = 4.302652729911275  # Student's t, 97.5% quantile, 2 degrees of freedom (tables)
+
+
+def run(top_k_mean: float, metric: str, curve: list[float], wall_s: float = 600.0) -> dict:
+    evaluations = [{"step": 10 * (i + 1), "epoch": 2.0 * (i + 1), "episodes": 10, "return": 0.0,
+                    "success": 0.0, metric: v} for i, v in enumerate(curve)]
+    return {"metric": metric, "top_k": 3, "top_k_mean": top_k_mean, "evaluations": evaluations, "wall_s": wall_s}
+
+
+def study(dataset: str, metric: str, lfs: list[float], aug: list[float], oracle: float | None) -> dict:
+    return {"study": {"dataset": dataset, "description": dataset},
+            "results": {"lfs": [run(v, metric, [v / 2, v, v]) for v in lfs],
+                        "lfs_aug": [run(v, metric, [v / 2, v, v]) for v in aug]},
+            "oracle": None if oracle is None else {metric: oracle, "episodes": 10}}
+
+
+def t_interval(values: list[float]) -> tuple[float, float, float]:
+    n = len(values)
+    mean = sum(values) / n
+    sd = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1))
+    half = T_975_DF2 * sd / math.sqrt(n)
+    return mean, mean - half, mean + half
+
+
+def welch(a: list[float], b: list[float]) -> tuple[float, float, float]:
+    from scipy.stats import t
+
+    ma, mb = sum(a) / len(a), sum(b) / len(b)
+    va = sum((x - ma) ** 2 for x in a) / (len(a) - 1) / len(a)
+    vb = sum((x - mb) ** 2 for x in b) / (len(b) - 1) / len(b)
+    df = (va + vb) ** 2 / (va**2 / (len(a) - 1) + vb**2 / (len(b) - 1))  # Welch-Satterthwaite
+    half = t.ppf(0.975, df) * math.sqrt(va + vb)
+    return ma - mb, ma - mb - half, ma - mb + half
+
+
+REACHER = study("dmc_reacher_easy", "return", lfs=[200.0, 260.0, 230.0], aug=[600.0, 650.0, 700.0],
+                oracle=980.0)
+PEN = study("adroit_pen", "success", lfs=[0.2, 0.3, 0.1], aug=[0.6, 0.7, 0.8], oracle=0.75)
+
+
+def cell(interval: tuple[float, float, float]) -> str:
+    return f"{interval[0]:.1f} [{interval[1]:.1f}, {interval[2]:.1f}]"
+
+
+def test_table_intervals_difference_oracle_and_paper_figures(tmp_path):
+    path = write_report([REACHER, PEN], tmp_path, "t2", "lerobot report studies=x", "84 px, 3 seeds")
+    text = path.read_text()
+    assert text.splitlines()[0] == "Produced by `lerobot report studies=x`"
+    rows = {line.split(" | ")[0].strip("| "): line for line in text.splitlines() if line.startswith("| ")}
+    reacher, pen = rows["dmc_reacher_easy"], rows["adroit_pen"]
+    assert cell(t_interval([200.0, 260.0, 230.0])) in reacher
+    assert cell(t_interval([600.0, 650.0, 700.0])) in reacher
+    assert cell(welch([600.0, 650.0, 700.0], [200.0, 260.0, 230.0])) in reacher
+    assert "| 980.0 |" in reacher and "| 261.3 | 657.4 |" in reacher  # oracle; the paper's Table 2
+    assert cell(t_interval([20.0, 30.0, 10.0])) in pen  # success rates in percent
+    assert cell(welch([60.0, 70.0, 80.0], [20.0, 30.0, 10.0])) in pen
+    assert "| 75.0 |" in pen and "| 22.0 | 74.8 |" in pen and "| 10 min |" in pen
+    assert "Welch" in text and "scipy.stats" in text  # the method is named under the table
+    for png in ("t2_curves.png", "t2_bars.png"):
+        image = matplotlib.image.imread(tmp_path / png)
+        assert image.shape[0] > 100 and image.shape[1] > 300 and image.std() > 0  # drawn, not blank
+
+
+def test_report_command_rebuilds_from_study_folders(tmp_path, capsys):
+    folders = []
+    for name, fabricated in (("reacher", REACHER), ("pen", PEN)):
+        folder = tmp_path / f"study-{name}"
+        folder.mkdir()
+        (folder / "study.json").write_text(json.dumps(fabricated))
+        folders.append(str(folder))
+    code = main(["report", "studies=reacher_cpu,reacher_cpu", f"study_dirs={','.join(folders)}",
+                 "name=table", f"output_dir={tmp_path / 'out'}"])
+    assert code == 0
+    assert (tmp_path / "out" / "table.md").read_text().startswith("Produced by `lerobot report studies=")
+    code = main(["report", "studies=reacher_cpu", f"study_dirs={tmp_path / 'none'}"])
+    assert code == 2
+    assert "No finished study" in capsys.readouterr().err
+
+
+POINT = "| 5.0 [5.0, 5.0] | 5.0 [5.0, 5.0] | 0.0 [0.0, 0.0] |"
+
+
+@pytest.mark.parametrize(("values", "shown"), [([5.0], "| 5.0 | 5.0 | 0.0 |"), ([5.0, 5.0], POINT)])
+def test_degenerate_seed_counts_still_report(values, shown, tmp_path):
+    """One seed: no interval; seeds that agree exactly: a point interval (no NaN from SciPy)."""
+    one = study("dmc_reacher_easy", "return", lfs=values, aug=values, oracle=None)
+    assert shown in write_report([one], tmp_path, "x", "cmd", "tiny").read_text()
