@@ -17,7 +17,8 @@ T_975_DF2 = 4.302652729911275  # Student's t, 97.5% quantile, 2 degrees of freed
 def run(top_k_mean: float, metric: str, curve: list[float], wall_s: float = 600.0) -> dict:
     evaluations = [{"step": 10 * (i + 1), "epoch": 2.0 * (i + 1), "episodes": 10, "return": 0.0,
                     "success": 0.0, metric: v} for i, v in enumerate(curve)]
-    return {"metric": metric, "top_k": 3, "top_k_mean": top_k_mean, "evaluations": evaluations, "wall_s": wall_s}
+    return {"metric": metric, "top_k": 3, "top_k_mean": top_k_mean, "evaluations": evaluations,
+            "wall_s": wall_s}
 
 
 def study(dataset: str, metric: str, lfs: list[float], aug: list[float], oracle: float | None) -> dict:
