@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from lfs_lerobot.cli import collect, train
+from lfs_lerobot.cli import collect, record, train
 from lfs_lerobot.cli.args import Command
 from lfs_lerobot.cli.resolve import ENV_OVERRIDES
 from lfs_lerobot.presets import PresetError, load_preset
@@ -50,6 +50,16 @@ def table(study: dict, results: dict[str, list[dict]]) -> str:
     return "\n".join(lines)
 
 
+def make_dataset(study: dict, data: dict[str, str]) -> bool:
+    """Collects the study's dataset with its oracle (`collect:`: keys of `lerobot collect`), or records
+    it in the xArm twin (`record:`: keys of `lerobot record`); both resume, or do nothing when the data
+    is complete. `data`: those keys, with `dataset` and `root`."""
+    if "record" in study:
+        task = load_preset("dataset", study["dataset"])["env"]["task"]
+        return record.run({"task": task, **{k: v for k, v in data.items() if k != "dataset"}}, []) == 0
+    return collect.run(data, []) == 0
+
+
 def oracle_on_eval_seeds(study: dict, selection: dict[str, str], output_dir: Path) -> dict[str, Any] | None:
     """The dataset's oracle, unperturbed, on the true state, on the runs' evaluation seeds (cached in
     `oracle.json`); None for data without a simulated oracle (teleoperated)."""
@@ -79,11 +89,11 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
     name = values["study"]
     study = load_preset("study", name)
     output_dir = Path(values.get("output_dir", f"runs/study-{name}"))
-    data = {"dataset": study["dataset"], **_strings(study.get("collect", {}))}
+    data = {"dataset": study["dataset"], **_strings(study.get("record") or study.get("collect", {}))}
     if "root" in values:
         data["root"] = values["root"]
-    if collect.run(data, []) != 0:
-        raise PresetError(f"Collecting the dataset of study '{name}' failed.")
+    if not make_dataset(study, data):
+        raise PresetError(f"Making the dataset of study '{name}' failed.")
     selection = {k: v for k, v in data.items() if k in ("dataset", "root", *ENV_OVERRIDES)}
     results: dict[str, list[dict]] = {}
     for seed in study["seeds"]:  # seed-major: a partly finished study already compares the policies
