@@ -1,0 +1,332 @@
+"""The speed report, every figure measured side by side in one run, written to docs/results/speed.md:
+
+    .venv/bin/python bench/speed.py [--out docs/results/speed.md] [--quick]
+
+1. The lfs_aug training step (batch 256, frame stack 3) at 84 and 256 px: seconds per iteration and
+   achieved GFLOP/s (multiply-adds counted from the layer shapes), for the default path and the plain
+   one (pad-and-shift copy, then center crop, default memory layout), beside the machine's dense fp32
+   matmul GFLOP/s with the same threads.
+2. LeRobot's data loader (lerobot-train's settings) against batches already in memory, at 84 px, with
+   the decoded-frame cache and without it (seeking in the video, as LeRobot does by default).
+3. Evaluation episodes per minute: one env at a time against envs across the cores (the protocol's
+   evaluator), same seeds.
+4. Rendering frames per second per task, `render_quality` default and fast, 84 px (and 256 default).
+5. Inference milliseconds per control step (select_action, batch 1) of lfs and a frozen ResNet-50.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+from types import SimpleNamespace
+
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+CAMERA = "observation.images.fixed"
+# The paper's Table 5 (one GPU; LfS(+aug)): seconds per training iteration and per inference episode.
+PAPER_TABLE5 = {"train_s_adroit": 0.263, "train_s_dmc": 0.270, "infer_episode_s_adroit": 1.61,
+                "infer_episode_s_dmc": 3.81}
+
+
+def conv_flops(side: int, layers: int = 5, filters: int = 32, channels: int = 3) -> float:
+    """Forward FLOPs (2 x multiply-adds) of the ConvNet on one side x side frame."""
+    total, c_in = 0.0, channels
+    for _ in range(layers):
+        side = (side + 1) // 2  # 3x3, stride 2, padding 1
+        total += 2 * side * side * filters * 9 * c_in
+        c_in = filters
+    return total
+
+
+def step_flops(policy, batch_size: int) -> float:
+    """FLOPs of one training iteration: forward of every frame and the head, backward ~ twice that."""
+    frames = batch_size * policy.config.n_obs_steps
+    head = sum(2 * m.in_features * m.out_features for m in policy.head if isinstance(m, torch.nn.Linear))
+    return 3 * (frames * conv_flops(policy.crop_size) + batch_size * head)
+
+
+def build_policy(policy_type: str, side: int, **overrides):
+    from lerobot.policies.factory import make_policy, make_policy_config
+    from lerobot.utils.constants import ACTION
+
+    import lerobot_policy_lfs  # noqa: F401
+
+    features = {CAMERA: {"dtype": "video", "shape": (side, side, 3), "names": None},
+                ACTION: {"dtype": "float32", "shape": (2,), "names": None}}
+    config = make_policy_config(policy_type, device="cpu", push_to_hub=False, **overrides)
+    return make_policy(config, ds_meta=SimpleNamespace(features=features, stats=None))
+
+
+def plain_loss(policy, batch):
+    """The training loss as written before the fast path: pad-and-shift copy, crop, default layout."""
+    from lfs_lerobot.policies.augment import center_crop, random_shift
+    from lfs_lerobot.policies.flare import flare_fuse
+
+    frames = center_crop(random_shift(batch[CAMERA], policy.shift_pad), policy.crop_size).contiguous()
+    b, t = frames.shape[:2]
+    pred = policy.head(flare_fuse(policy.encoder(frames.flatten(0, 1)).view(b, t, -1)))
+    return ((pred - batch["action"]) ** 2).mean()
+
+
+def time_steps(loss_fn, policy, batches, repeats: int) -> float:
+    optimizer = torch.optim.Adam(policy.parameters(), lr=1e-3)
+    times = []
+    for i in range(repeats + 1):
+        start = time.perf_counter()
+        loss = loss_fn(policy, batches[i % len(batches)])
+        optimizer.zero_grad()
+        loss.backward()
+        optimizer.step()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times[1:])  # the first one warms oneDNN's kernels up
+
+
+def matmul_gflops(n: int = 2048, repeats: int = 5) -> float:
+    a, b = torch.randn(n, n), torch.randn(n, n)
+    a @ b
+    start = time.perf_counter()
+    for _ in range(repeats):
+        a @ b
+    return 2 * n**3 * repeats / (time.perf_counter() - start) / 1e9
+
+
+def training_rows(sides: list[int], batch_size: int, repeats: int) -> list[dict]:
+    rows = []
+    for side in sides:
+        policy = build_policy("lfs_aug", side)
+        policy.train()
+        g = torch.Generator().manual_seed(0)
+        batches = [{CAMERA: torch.rand(batch_size, 3, 3, side, side, generator=g),
+                    "action": torch.rand(batch_size, 2, generator=g)} for _ in range(2)]
+        flops = step_flops(policy, batch_size)
+        matmul_before = matmul_gflops()
+        fast = time_steps(lambda p, b: p(b)[0], policy, batches, repeats)
+        plain = time_steps(plain_loss, policy, batches, repeats)
+        matmul = (matmul_before + matmul_gflops()) / 2
+        rows.append({"side": side, "gflop": flops / 1e9, "fast_s": fast, "plain_s": plain, "matmul": matmul,
+                     "fast_gflops": flops / fast / 1e9, "plain_gflops": flops / plain / 1e9})
+    return rows
+
+
+def make_dataset(root: Path, side: int, episodes: int, length: int) -> Path:
+    from lfs_lerobot.collect import CollectionPlan, collect
+    from lfs_lerobot.presets import load_preset
+
+    preset = load_preset("dataset", "dmc_reacher_easy")
+    env = {**preset["env"], "image_size": side, "episode_length": length, "render_quality": "fast"}
+    return collect(CollectionPlan("dmc_reacher_easy", env, preset["oracle"], episodes, root=root, workers=2))
+
+
+def loader_rows(root: Path, batch_size: int, iterations: int, workers: int) -> list[dict]:
+    """lerobot-train's feed (LeRobotDataset, DataLoader with its workers) into the fast step, with
+    and without the frame cache, against the same step on batches in memory."""
+    from lerobot.datasets import LeRobotDataset, LeRobotDatasetMetadata, dataset_reader
+    from lerobot.datasets.factory import resolve_delta_timestamps
+
+    from lfs_lerobot import frame_cache
+
+    meta = LeRobotDatasetMetadata("lfs/dmc_reacher_easy", root=root)
+    policy = build_policy("lfs_aug", meta.features[CAMERA]["shape"][0])
+    policy.train()
+    optimizer = torch.optim.Adam(policy.parameters(), lr=1e-3)
+    deltas = resolve_delta_timestamps(policy.config, meta)
+
+    def step(batch):
+        loss, _ = policy({CAMERA: batch[CAMERA], "action": batch["action"]})
+        optimizer.zero_grad()
+        loss.backward()
+        optimizer.step()
+
+    def timed(batches) -> float:
+        step(next(batches))
+        start = time.perf_counter()
+        for _ in range(iterations):
+            step(next(batches))
+        return (time.perf_counter() - start) / iterations
+
+    def loader(context: str):
+        dataset = LeRobotDataset("lfs/dmc_reacher_easy", root=root, delta_timestamps=deltas)
+        data = torch.utils.data.DataLoader(dataset, batch_size=batch_size, shuffle=True, num_workers=workers,
+                                           drop_last=True, multiprocessing_context=context,
+                                           persistent_workers=True, prefetch_factor=2)
+        while True:
+            yield from data
+
+    original = dataset_reader.decode_video_frames
+    rows = []
+    in_memory_batch = None
+    for cached in (True, False):
+        if cached:
+            frame_cache.enable()
+        else:
+            dataset_reader.decode_video_frames = original
+        batches = loader("fork" if cached else "spawn")  # lerobot train's setting / LeRobot's default
+        seconds = timed(batches)
+        if in_memory_batch is None:
+            in_memory_batch = next(batches)
+        rows.append({"feed": "LeRobot loader, frame cache" if cached else "LeRobot loader, video seeking",
+                     "s": seconds})
+        del batches
+    dataset_reader.decode_video_frames = original
+    memory = timed(iter(lambda: in_memory_batch, None))
+    rows.append({"feed": "batches in memory", "s": memory})
+    return rows
+
+
+def eval_rows(episodes: int, length: int) -> list[dict]:
+    from lerobot.policies.factory import make_pre_post_processors
+
+    from lfs_lerobot.envs.configuration_envs import LfsDmcEnvConfig
+    from lfs_lerobot.evaluation import Evaluator
+
+    env = {"type": "lfs_dmc", "task": "walker_stand", "cameras": ["side"], "image_size": 84,
+           "episode_length": length, "render_quality": "fast"}
+    with tempfile.TemporaryDirectory() as tmp:
+        env_cfg = LfsDmcEnvConfig(**{k: v for k, v in env.items() if k != "type"})
+        from lerobot.policies.factory import make_policy, make_policy_config
+
+        config = make_policy_config("lfs_aug", device="cpu", push_to_hub=False)
+        policy = make_policy(config, env_cfg=env_cfg)
+        pre, post = make_pre_post_processors(config, dataset_stats=None)
+        for part in (policy, pre, post):
+            part.save_pretrained(tmp)
+        rows = []
+        for batch_size in (1, os.cpu_count() or 1):
+            with Evaluator(env, episodes, seed=1000, batch_size=batch_size, device="cpu") as evaluator:
+                start = time.perf_counter()
+                info = evaluator.evaluate(Path(tmp))
+                seconds = time.perf_counter() - start
+            rows.append({"envs": batch_size, "episodes_per_min": 60 * episodes / seconds,
+                         "returns": [round(e["sum_reward"], 3) for e in info["per_episode"]]})
+    return rows
+
+
+def render_rows(frames: int) -> list[dict]:
+    from lfs_lerobot.envs.adroit import AdroitEnv
+    from lfs_lerobot.envs.dmc import DmcEnv
+
+    tasks = [("adroit pen", lambda q, s: AdroitEnv("pen", ("fixed",), s, render_quality=q)),
+             ("adroit relocate", lambda q, s: AdroitEnv("relocate", ("fixed",), s, render_quality=q)),
+             ("dmc reacher_easy", lambda q, s: DmcEnv("reacher_easy", ("fixed",), s, render_quality=q)),
+             ("dmc walker_stand", lambda q, s: DmcEnv("walker_stand", ("side",), s, render_quality=q)),
+             ("dmc cheetah_run", lambda q, s: DmcEnv("cheetah_run", ("side",), s, render_quality=q)),
+             ("dmc finger_spin", lambda q, s: DmcEnv("finger_spin", ("cam0",), s, render_quality=q))]
+    rows = []
+    for name, make in tasks:
+        row = {"task": name}
+        for label, quality, side in (("256 default", "default", 256), ("84 default", "default", 84),
+                                     ("84 fast", "fast", 84)):
+            env = make(quality, side)
+            env.reset(seed=0)
+            env.render_cameras()
+            start = time.perf_counter()
+            for _ in range(frames):
+                env.render_cameras()
+            row[label] = frames / (time.perf_counter() - start)
+            env.close()
+        rows.append(row)
+    return rows
+
+
+def inference_rows(steps: int) -> list[dict]:
+    rows = []
+    for name, policy_type, overrides in (("lfs_aug (ConvNet)", "lfs_aug", {}),
+                                         ("r3m frozen (ResNet-50)", "r3m", {"random_weights": True})):
+        for side in (84, 256):
+            policy = build_policy(policy_type, side, **overrides)
+            policy.eval()
+            policy.reset()
+            frame = {CAMERA: torch.rand(1, 3, side, side)}
+            policy.select_action(frame)
+            start = time.perf_counter()
+            for _ in range(steps):
+                policy.select_action(frame)
+            rows.append({"policy": name, "side": side, "ms": 1000 * (time.perf_counter() - start) / steps})
+    return rows
+
+
+def cpu_model() -> str:
+    for line in Path("/proc/cpuinfo").read_text().splitlines():
+        if line.startswith("model name"):
+            return line.split(":", 1)[1].strip()
+    return platform.processor() or "unknown"
+
+
+def report(command: str, train, loader, evaluation, render, inference, batch_size: int) -> str:
+    lines = [f"Produced by `{command}`", "",
+             "# Speed: training step, data loader, evaluation, rendering, inference", "",
+             f"Machine: {os.cpu_count()} cores, {cpu_model()}; torch {torch.__version__} "
+             f"({torch.get_num_threads()} threads); every row below measured in this one run, side by side.",
+             "", f"## Training step (lfs_aug, batch {batch_size}, frame stack 3)", "",
+             "| frame | GFLOP / iteration | plain path s/it | default path s/it | speed-up | plain GFLOP/s "
+             "| default GFLOP/s | fp32 matmul GFLOP/s | default / matmul | paper (GPU, different machine) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in train:
+        lines.append(f"| {r['side']} px | {r['gflop']:.1f} | {r['plain_s']:.3f} | {r['fast_s']:.3f} | "
+                     f"{r['plain_s'] / r['fast_s']:.2f}x | {r['plain_gflops']:.1f} | "
+                     f"{r['fast_gflops']:.1f} | "
+                     f"{r['matmul']:.1f} | {r['fast_gflops'] / r['matmul']:.0%} | "
+                     f"{PAPER_TABLE5['train_s_dmc']} s/it (DMC), {PAPER_TABLE5['train_s_adroit']} (Adroit) |")
+    lines += ["", "FLOPs: 2 x multiply-adds of the five 3x3 stride-2 convolutions (from the layer shapes, "
+              "224 px crop at 256, 74 at 84) and the MLP head, times 3 for forward + backward. "
+              "Matmul: a 2048 x 2048 fp32 product, same threads, measured before and after.", "",
+              "## Data loader (84 px reacher, lerobot-train's loader, 2 workers) into the default step", "",
+              "| feed | s / iteration | vs batches in memory |", "|---|---|---|"]
+    memory = loader[-1]["s"]
+    lines += [f"| {r['feed']} | {r['s']:.3f} | {r['s'] / memory:.2f}x |" for r in loader]
+    lines += ["", "## Evaluation (walker_stand, 84 px, fast rendering, untrained lfs_aug, same seeds)", "",
+              "| envs | episodes / min | per-seed returns |", "|---|---|---|"]
+    lines += [f"| {r['envs']} | {r['episodes_per_min']:.1f} | {r['returns']} |" for r in evaluation]
+    ratio = evaluation[-1]["episodes_per_min"] / evaluation[0]["episodes_per_min"]
+    lines.append(f"\nParallel / sequential: {ratio:.2f}x")
+    lines += ["", "## Rendering (frames per second, one camera)", "",
+              "| task | 256 default | 84 default | 84 fast | fast / default at 84 |", "|---|---|---|---|---|"]
+    lines += [f"| {r['task']} | {r['256 default']:.1f} | {r['84 default']:.1f} | {r['84 fast']:.1f} | "
+              f"{r['84 fast'] / r['84 default']:.1f}x |" for r in render]
+    lines += ["", "## Inference (select_action, batch 1, CPU)", "",
+              "| policy | frame | ms / control step | paper (GPU, s / episode) |", "|---|---|---|---|"]
+    lines += [f"| {r['policy']} | {r['side']} px | {r['ms']:.1f} | {PAPER_TABLE5['infer_episode_s_dmc']} "
+              f"(DMC), {PAPER_TABLE5['infer_episode_s_adroit']} (Adroit), LfS |" for r in inference]
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=Path("docs/results/speed.md"))
+    parser.add_argument("--quick", action="store_true", help="fewer repeats (a smoke run, not a report)")
+    args = parser.parse_args()
+    repeats = 2 if args.quick else 5
+    batch_size = 256
+    train = training_rows([84, 256], batch_size, repeats)
+    print(train, flush=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        import lerobot.utils.constants
+
+        lerobot.utils.constants.HF_LEROBOT_HOME = Path(tmp) / "home"  # a cold frame cache
+        root = make_dataset(Path(tmp) / "ds", 84, episodes=6 if args.quick else 20, length=100)
+        loader = loader_rows(root, batch_size, 2 if args.quick else 8, workers=2)
+    print(loader, flush=True)
+    evaluation = eval_rows(episodes=4, length=50 if args.quick else 200)
+    print(evaluation, flush=True)
+    render = render_rows(10 if args.quick else 50)
+    print(render, flush=True)
+    inference = inference_rows(10 if args.quick else 50)
+    command = "python bench/speed.py" + (" --quick" if args.quick else "") + \
+        (f" --out {args.out}" if args.out != Path("docs/results/speed.md") else "")
+    text = report(command, train, loader, evaluation, render, inference, batch_size)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
