@@ -60,7 +60,8 @@ def build_policy(policy_type: str, side: int, **overrides):
 
     import lerobot_policy_lfs  # noqa: F401
 
-    features = {CAMERA: {"dtype": "video", "shape": (side, side, 3), "names": None},
+    names = ["height", "width", "channels"]
+    features = {CAMERA: {"dtype": "video", "shape": (side, side, 3), "names": names},
                 ACTION: {"dtype": "float32", "shape": (2,), "names": None}}
     config = make_policy_config(policy_type, device="cpu", push_to_hub=False, **overrides)
     return make_policy(config, ds_meta=SimpleNamespace(features=features, stats=None))
