@@ -14,17 +14,6 @@ oracle:                   # state-based SAC trained here on first use, cached by
   seed: 0
   action_repeat: 2        # must match env: (the expert is trained on the same env)
   episode_length: 500
-# The planner alternative (return 842 here, but its demos clone to 10-15% of that from the state):
-# oracle:                   # privileged planner on the true MuJoCo state (lfs_lerobot/oracles/mppi.py)
-#   kind: mppi
-#   task: cheetah_run
-#   samples: 256
-#   horizon: 30              # decisions (60 control steps, 0.6 s): a shorter horizon does not find the gait
-#   sigma: 0.6
-#   knots: 8                # noise at 8 knots, linearly interpolated: smooth gaits
-#   shaping: 0.0
-#   temperature: 0.1        # softmax(score / (temperature * std(score)))
-#   seed: 0                 # noise generator, reseeded every episode: collection is deterministic
 collect:
   episodes: 100
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)

@@ -8,8 +8,8 @@ env:                      # fields of the LeRobot EnvConfig `lfs_dmc` (--env.<ke
   action_repeat: 2        # as in DrQ-v2; rewards are summed over the repeat (returns stay 0-1000)
   episode_length: 500     # policy steps: 1000 simulator-control steps / action_repeat
 oracle:                   # state-based SAC trained here on first use, cached by its settings (lfs_lerobot/oracles/sac.py)
-  kind: sac               # MPPI (kind: mppi, samples 256, horizon 25, shaping 8) reached the same return
-  task: finger_spin       # (540 vs 549) but its demos are a planner's, SAC's are a policy's: cloneable
+  kind: sac
+  task: finger_spin
   steps: 200000           # environment steps of training (48 min on a shared core): 764 on seeds 1000-1009
                           # (80k steps: 549)
   seed: 0

@@ -8,7 +8,7 @@ env:                      # fields of the LeRobot EnvConfig `lfs_dmc` (--env.<ke
   action_repeat: 2        # as in DrQ-v2; rewards are summed over the repeat (returns stay 0-1000)
   episode_length: 500     # policy steps: 1000 simulator-control steps / action_repeat
 oracle:                   # state-based SAC trained here on first use, cached by its settings (lfs_lerobot/oracles/sac.py)
-  kind: sac               # MPPI (samples 32, horizon 15) reached 846: 3 of 20 episodes never stood up
+  kind: sac
   task: walker_stand
   steps: 300000           # environment steps of training (77 min on a shared core; 150k: 966.1 over 100 episodes, one fall)
   seed: 0

@@ -14,17 +14,6 @@ oracle:                   # state-based SAC trained here on first use, cached by
   seed: 0
   action_repeat: 2        # must match env: (the expert is trained on the same env)
   episode_length: 500
-# The planner alternative (return 945 here, but its demos clone to 11% of that from the state):
-# oracle:                   # privileged planner on the true MuJoCo state (lfs_lerobot/oracles/mppi.py)
-#   kind: mppi
-#   task: walker_walk
-#   samples: 32
-#   horizon: 15              # decisions (30 control steps, 0.75 s)
-#   sigma: 0.4
-#   knots: 0
-#   shaping: 0.0
-#   temperature: 0.1        # softmax(score / (temperature * std(score)))
-#   seed: 0                 # noise generator, reseeded every episode: collection is deterministic
 collect:
   episodes: 100
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)

@@ -23,13 +23,10 @@ class Oracle(Protocol):
 
 def make_oracle(spec: dict[str, Any]) -> Oracle:
     from lfs_lerobot.oracles.dapg import DapgOracle
-    from lfs_lerobot.oracles.distilled import DistilledOracle
-    from lfs_lerobot.oracles.mppi import MppiOracle
     from lfs_lerobot.oracles.reacher import ReacherIkOracle
     from lfs_lerobot.oracles.sac import SacOracle
 
-    kinds = {"reacher_ik": ReacherIkOracle, "dapg": DapgOracle, "mppi": MppiOracle,
-             "sac": SacOracle, "distilled": DistilledOracle}
+    kinds = {"reacher_ik": ReacherIkOracle, "dapg": DapgOracle, "sac": SacOracle}
     params = dict(spec)
     kind = params.pop("kind", None)
     if kind not in kinds:

@@ -1,4 +1,4 @@
-"""Oracles trained here on first use (SAC, distilled planners): one cache for their weights.
+"""Oracles trained here on first use (SAC): one cache for their weights.
 
 Weights live under `$HF_LEROBOT_HOME/lfs/oracles/<kind>/<task>-<settings hash>.pt`, keyed by every
 setting that shapes them, written atomically (the cache only ever holds complete files) and read

@@ -1,12 +1,13 @@
 """A state-based RL expert: soft actor-critic trained here on the simulator's true state.
 
-For tasks where planning falls short (finger-spin's sparse velocity threshold) or where a planner's
-demonstrations do not clone (cheetah-run, walker-walk), the oracle is a SAC policy trained on
+For the DMControl tasks without an analytic controller, the oracle is a SAC policy trained on
 `state_vector()` of the same env the dataset uses (same action repeat). Training runs once, on first
 use, and the weights are cached under `$HF_LEROBOT_HOME/lfs/oracles/sac/` keyed by every setting
 that shapes them; demonstrations use the policy's deterministic (mean) action. Training checkpoints
 itself there (`*.training.pt`), so a killed training resumes and a preset with more `steps`
-continues the shorter run. Hyper-parameters are SAC's usual ones (Haarnoja et al. 2018).
+continues the shorter run. Hyper-parameters are SAC's usual ones (Haarnoja et al. 2018). A policy,
+unlike a planner, is a function of the state, so its demonstrations clone
+(docs/results/planner_oracles.md).
 """
 
 from __future__ import annotations
