@@ -7,16 +7,11 @@ from pathlib import Path
 from typing import Any
 
 from lfs_lerobot.collect import read_metadata
+from lfs_lerobot.paths import dataset_dir
 from lfs_lerobot.presets import PresetError, load_preset
 
 # Overrides that change the recorded observations, so they get their own dataset folder.
 ENV_OVERRIDES = ("image_size", "episode_length")
-
-
-def lerobot_home() -> Path:
-    from lerobot.utils.constants import HF_LEROBOT_HOME
-
-    return Path(HF_LEROBOT_HOME)
 
 
 def env_settings(name: str, values: dict[str, str]) -> dict[str, Any]:
@@ -35,7 +30,7 @@ def default_root(name: str, values: dict[str, str]) -> Path:
     base = load_preset("dataset", name)["env"]
     env = env_settings(name, values)
     suffix = "".join(f"-{key}{env[key]}" for key in ENV_OVERRIDES if env[key] != base[key])
-    return lerobot_home() / "lfs" / f"{name}{suffix}"
+    return dataset_dir(f"{name}{suffix}")
 
 
 @dataclass

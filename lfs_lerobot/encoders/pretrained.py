@@ -25,6 +25,7 @@ from lfs_lerobot.encoders.resnet import (
 )
 from lfs_lerobot.encoders.vit import MAE_FORMAT, mae_state_dict, mvp_vit_s16
 from lfs_lerobot.encoders.weights import download, load_weights
+from lfs_lerobot.paths import encoder_weights_dir
 
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
@@ -75,18 +76,12 @@ ENCODERS = {
 _LICENSES_SHOWN: set[str] = set()
 
 
-def weights_home() -> Path:
-    from lerobot.utils.constants import HF_LEROBOT_HOME
-
-    return Path(HF_LEROBOT_HOME) / "lfs" / "encoder_weights"
-
-
 def weight_files(name: str, weights: str | None) -> list[Path]:
     """Local files for each part: `weights` is the file (or, for several parts, a folder of the published
     file names); None downloads the published files into $HF_LEROBOT_HOME/lfs/encoder_weights/."""
     parts = ENCODERS[name].parts
     if weights is None:
-        return [download(p.url, weights_home() / p.filename, p.sha256) for p in parts]
+        return [download(p.url, encoder_weights_dir() / p.filename, p.sha256) for p in parts]
     path = Path(weights).expanduser()
     if path.is_dir():
         files = [path / p.filename for p in parts]

@@ -14,20 +14,14 @@ from typing import Any
 import torch
 from torch import nn
 
+from lfs_lerobot.hashing import sha256_file
+
 # MAE-style files may keep their training arguments (an argparse.Namespace of plain values).
 SAFE_GLOBALS: list[Any] = [argparse.Namespace]
 
 
 class WeightFormatError(ValueError):
     """A checkpoint that is not in the format its encoder was published in."""
-
-
-def sha256_file(path: Path, chunk: int = 1 << 20) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as f:
-        while block := f.read(chunk):
-            digest.update(block)
-    return digest.hexdigest()
 
 
 def state_sha256(module: nn.Module) -> str:

@@ -7,8 +7,6 @@ back with `weights_only=True`.
 
 from __future__ import annotations
 
-import hashlib
-import json
 import os
 from collections.abc import Callable
 from pathlib import Path
@@ -16,14 +14,13 @@ from typing import Any
 
 import torch
 
+from lfs_lerobot.hashing import sha256_json
+from lfs_lerobot.paths import oracle_dir
+
 
 def cache_path(kind: str, settings: dict[str, Any], suffix: str = ".pt") -> Path:
     """`$HF_LEROBOT_HOME/lfs/oracles/<kind>/<task>-<hash of settings><suffix>`."""
-    from lerobot.utils.constants import HF_LEROBOT_HOME
-
-    key = hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:12]
-    home = Path(os.environ.get("HF_LEROBOT_HOME", HF_LEROBOT_HOME)).expanduser()
-    return home / "lfs" / "oracles" / kind / f"{settings['task']}-{key}{suffix}"
+    return oracle_dir(kind) / f"{settings['task']}-{sha256_json(settings)[:12]}{suffix}"
 
 
 def save_atomically(content: dict[str, Any], path: Path) -> None:
@@ -40,10 +37,6 @@ def cached_weights(kind: str, settings: dict[str, Any], train: Callable[[], dict
     if not path.is_file():
         save_atomically({**train(), "settings": settings}, path)
     return path
-
-
-def sha256_of(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def training_env(task: str, action_repeat: int, episode_length: int):

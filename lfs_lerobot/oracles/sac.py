@@ -20,7 +20,8 @@ import torch
 from torch import nn
 from tqdm import tqdm
 
-from lfs_lerobot.oracles.cache import cache_path, cached_weights, save_atomically, sha256_of, training_env
+from lfs_lerobot.hashing import sha256_file
+from lfs_lerobot.oracles.cache import cache_path, cached_weights, save_atomically, training_env
 
 
 def _mlp(inputs: int, outputs: int, hidden: int = 256) -> nn.Sequential:
@@ -168,7 +169,7 @@ class SacOracle:
         self.task, self.steps, self.seed = task, int(steps), int(seed)
         self.action_repeat, self.episode_length = int(action_repeat), int(episode_length)
         self.path = self._cached_or_trained()
-        self.sha256 = sha256_of(self.path)
+        self.sha256 = sha256_file(self.path)
         saved = torch.load(self.path, weights_only=True)
         self.actor = Actor(saved["state_dim"], saved["action_dim"])
         self.actor.load_state_dict(saved["actor"])

@@ -15,7 +15,9 @@ from weight_files import net, write_r3m
 
 from lfs_lerobot.encoders import pretrained
 from lfs_lerobot.encoders.pretrained import ENCODERS, ImagenetPreprocess, PretrainedEncoder
-from lfs_lerobot.encoders.weights import WeightFormatError, sha256_file
+from lfs_lerobot.encoders.weights import WeightFormatError
+from lfs_lerobot.hashing import sha256_file
+from lfs_lerobot.paths import encoder_weights_dir
 
 
 def same_state(a: nn.Module, b: nn.Module) -> bool:
@@ -98,8 +100,8 @@ def test_missing_local_file_is_a_clear_error(tmp_path):
 def test_download_on_demand_with_sha256(weight_files, tmp_path, monkeypatch):
     source = weight_files["r3m"]
     part = ENCODERS["r3m"].parts[0]
-    home = tmp_path / "home"
-    monkeypatch.setattr(pretrained, "weights_home", lambda: home)
+    monkeypatch.setenv("HF_LEROBOT_HOME", str(tmp_path / "home"))
+    home = encoder_weights_dir()
 
     def publish(url: str, sha256: str | None) -> None:
         changed = dataclasses.replace(part, url=url, sha256=sha256)
@@ -117,7 +119,7 @@ def test_download_on_demand_with_sha256(weight_files, tmp_path, monkeypatch):
 
 
 def test_unreachable_download_says_how_to_pass_the_file(tmp_path, monkeypatch):
-    monkeypatch.setattr(pretrained, "weights_home", lambda: tmp_path)
+    monkeypatch.setenv("HF_LEROBOT_HOME", str(tmp_path))
     part = dataclasses.replace(ENCODERS["mvp"].parts[0], url=(tmp_path / "dead-link").as_uri())
     monkeypatch.setitem(ENCODERS, "mvp", dataclasses.replace(ENCODERS["mvp"], parts=(part,)))
     with pytest.raises(FileNotFoundError, match="encoder_weights=PATH"):

@@ -91,7 +91,7 @@ def test_finetuned_encoder_learns(policy_type, kind, weight_files):
 
 
 def test_random_weights_need_an_explicit_option(tmp_path, monkeypatch, capsys):
-    monkeypatch.setattr(pretrained, "weights_home", lambda: tmp_path / "home")
+    monkeypatch.setenv("HF_LEROBOT_HOME", str(tmp_path / "home"))
     spec = pretrained.ENCODERS["r3m"]  # the published link, dead: the default download fails
     dead = dataclasses.replace(spec.parts[0], url=(tmp_path / "dead-link").as_uri())
     monkeypatch.setitem(pretrained.ENCODERS, "r3m", dataclasses.replace(spec, parts=(dead,)))

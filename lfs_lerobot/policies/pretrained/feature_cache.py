@@ -22,16 +22,11 @@ from safetensors.torch import load_file, save_file
 from torch import nn
 from tqdm import tqdm
 
-from lfs_lerobot.encoders.weights import sha256_file
+from lfs_lerobot.hashing import sha256_file, sha256_json
+from lfs_lerobot.paths import feature_cache_dir
 
 CACHE_VERSION = 1
 FEATURES_FILE, MANIFEST_FILE = "features.safetensors", "manifest.json"
-
-
-def cache_home() -> Path:
-    from lerobot.utils.constants import HF_LEROBOT_HOME
-
-    return Path(HF_LEROBOT_HOME) / "lfs" / "feature_cache"
 
 
 def dataset_fingerprint(root: Path) -> str:
@@ -48,7 +43,7 @@ def dataset_fingerprint(root: Path) -> str:
 
 
 def cache_key(fields: dict[str, Any]) -> str:
-    return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:24]
+    return sha256_json(fields)[:24]
 
 
 @dataclass
@@ -142,7 +137,7 @@ def load_or_build(meta, camera: str, encoder: nn.Module, identity: dict[str, Any
     """The cache for (encoder identity, camera, dataset `meta`): read it, or embed the dataset, store it."""
     fields = {"version": CACHE_VERSION, **identity, "camera": camera, "frames": meta.total_frames,
               "dataset": dataset_fingerprint(Path(meta.root))}
-    folder = (cache_dir or cache_home()) / cache_key(fields)
+    folder = (cache_dir or feature_cache_dir()) / cache_key(fields)
     features = _read(folder, fields, meta.total_frames)
     hit = features is not None
     if features is None:
