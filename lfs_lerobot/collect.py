@@ -113,7 +113,7 @@ class _Worker:
 
     @classmethod
     def init(cls, plan: CollectionPlan) -> None:
-        from lfs_lerobot.oracles import make_oracle
+        from lfs_lerobot.oracles.factory import make_oracle
 
         cls.plan = plan
         cls.env = make_env(make_env_config(plan.env))
@@ -272,7 +272,7 @@ def _build_dataset(plan: CollectionPlan, summaries: list[dict[str, Any]], oracle
 
 def collect(plan: CollectionPlan) -> Path:
     """Collect `plan.episodes` oracle episodes into a LeRobot dataset at `plan.root`; resumable."""
-    from lfs_lerobot.oracles import make_oracle
+    from lfs_lerobot.oracles.factory import make_oracle
 
     plan.root = Path(plan.root)
     existing = read_metadata(plan.root)

@@ -6,6 +6,7 @@ from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from lfs_lerobot.collect import CollectionPlan
 from lfs_lerobot.presets import load_preset
@@ -39,3 +40,14 @@ def image(row: dict) -> np.ndarray:
 
 def scalar(row: dict) -> float:
     return row["Scalars:scalars"][0]
+
+
+# The hand_dapg expert files, where a machine keeps a copy (the tests that need them skip otherwise).
+DAPG_FILES = Path("/work/shared/oracles/dapg")
+
+
+needs_dapg_files = pytest.mark.skipif(not DAPG_FILES.is_dir(), reason="shared DAPG policy files not present")
+
+
+def dapg_file(task: str) -> Path:
+    return DAPG_FILES / f"{task}-v0.pickle"

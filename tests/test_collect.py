@@ -20,7 +20,7 @@ from lfs_lerobot.collect import (
     read_metadata,
     rollout,
 )
-from lfs_lerobot.oracles import make_oracle
+from lfs_lerobot.oracles.factory import make_oracle
 from lfs_lerobot.presets import load_preset, preset_names
 
 

@@ -124,7 +124,7 @@ def state_bc_check(root: Path, episodes: int = 10, steps: int = BC_STEPS, seed: 
     runs on the clone's seeds.
     """
     from lfs_lerobot.collect import read_metadata
-    from lfs_lerobot.oracles import make_oracle
+    from lfs_lerobot.oracles.factory import make_oracle
 
     metadata = read_metadata(root)
     if metadata is None:

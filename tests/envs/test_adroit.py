@@ -112,7 +112,7 @@ def test_collecting_pen_keeps_only_successful_episodes_with_state_and_both_camer
     from lerobot.datasets import LeRobotDataset
 
     from lfs_lerobot.collect import CollectionPlan, collect, read_metadata
-    from lfs_lerobot.oracles.dapg import SHA256
+    from lfs_lerobot.oracles.dapg_download import SHA256
     from lfs_lerobot.presets import load_preset
 
     preset = load_preset("dataset", "adroit_pen")

@@ -38,7 +38,7 @@ def test_perturbed_demos_are_compared_with_the_oracle_run_on_the_clones_seeds(tm
     from support import reacher_plan
 
     from lfs_lerobot.collect import collect
-    from lfs_lerobot.oracles import make_oracle
+    from lfs_lerobot.oracles.factory import make_oracle
     from lfs_lerobot.oracles.learnability import evaluate_on_true_state
 
     plan = reacher_plan(tmp_path / "dart")

@@ -2,7 +2,7 @@ import mujoco
 import numpy as np
 
 from lfs_lerobot.envs.dmc import DmcEnv
-from lfs_lerobot.oracles import make_oracle
+from lfs_lerobot.oracles.factory import make_oracle
 from lfs_lerobot.oracles.reacher import joint_target
 from lfs_lerobot.presets import load_preset
 

@@ -7,8 +7,8 @@ import pytest
 import torch
 
 from lfs_lerobot.envs.dmc import DmcEnv
-from lfs_lerobot.oracles import make_oracle
 from lfs_lerobot.oracles.cache import training_env
+from lfs_lerobot.oracles.factory import make_oracle
 from lfs_lerobot.oracles.sac import train_sac
 
 SPEC = {"kind": "sac", "task": "reacher_easy", "steps": 300, "seed": 0, "episode_length": 50}
