@@ -22,8 +22,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 def oracle_episodes(preset_name: str, episodes: int) -> dict:
+    from lfs_lerobot.analysis.learnability import true_state_episodes
     from lfs_lerobot.oracles.factory import make_oracle
-    from lfs_lerobot.oracles.learnability import true_state_episodes
     from lfs_lerobot.presets import load_preset
 
     preset = load_preset("dataset", preset_name)

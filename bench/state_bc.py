@@ -3,7 +3,7 @@
     .venv/bin/python bench/state_bc.py ROOT [ROOT ...] [--episodes 10] [--steps 10000]
 
 ROOT: datasets made by `lerobot collect` (they record `observation.environment_state`). The clone
-is an MLP on the true state (lfs_lerobot/oracles/learnability.py) evaluated on seeds 1000..; the
+is an MLP on the true state (lfs_lerobot/analysis/learnability.py) evaluated on seeds 1000..; the
 oracle's figures are its demos' own, or, for demos collected with `action_noise` (DART) or only
 successful ones, the oracle run on the same seeds 1000.. as the clone. Goal: clone >= 80% of the oracle.
 """
@@ -36,8 +36,8 @@ def main() -> None:
     parser.add_argument("--json", type=Path, help="also write the rows here")
     args = parser.parse_args()
 
-    from lfs_lerobot.collect import read_metadata
-    from lfs_lerobot.oracles.learnability import BC_STEPS, state_bc_check
+    from lfs_lerobot.analysis.learnability import BC_STEPS, state_bc_check
+    from lfs_lerobot.dataset_meta import read_metadata
 
     rows = []
     for root in args.roots:

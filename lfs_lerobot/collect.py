@@ -21,9 +21,11 @@ import gymnasium as gym
 import numpy as np
 from tqdm import tqdm
 
+from lfs_lerobot.dataset_meta import read_metadata, write_metadata
 from lfs_lerobot.envs.configuration_envs import LfsEnvConfig
+from lfs_lerobot.envs.factory import make_env, make_env_config
+from lfs_lerobot.oracles.factory import Oracle, make_oracle
 
-METADATA_FILE = "meta/lfs_lerobot.json"
 MAX_ATTEMPTS = 10  # seeds tried per slot when only successful episodes are kept
 
 
@@ -44,25 +46,10 @@ class CollectionPlan:
         return {k: v for k, v in asdict(self).items() if k not in ("root", "workers")}
 
 
-def make_env_config(settings: dict[str, Any]) -> LfsEnvConfig:
-    fields_ = dict(settings)
-    return LfsEnvConfig.get_choice_class(fields_.pop("type"))(**fields_)
-
-
-def make_env(env_cfg: LfsEnvConfig) -> gym.Env:
-    """The same construction LeRobot's `EnvConfig.create_envs` uses, for one env."""
-    return gym.make(env_cfg.gym_id, disable_env_checker=True, **env_cfg.gym_kwargs)
-
-
-def read_metadata(root: Path) -> dict[str, Any] | None:
-    path = Path(root) / METADATA_FILE
-    return json.loads(path.read_text()) if path.is_file() else None
-
-
 # ----------------------------------------------------------------------------- rollouts
 
 
-def rollout(env: gym.Env, oracle, seed: int, action_noise: float = 0.0) -> dict[str, np.ndarray]:
+def rollout(env: gym.Env, oracle: Oracle, seed: int, action_noise: float = 0.0) -> dict[str, np.ndarray]:
     """One oracle episode: frames before each action, the action, and what followed it.
 
     With `action_noise` > 0 (DART, Laskey et al. 2017) the env executes the oracle's action plus
@@ -109,12 +96,10 @@ class _Worker:
     """Holds one env and oracle per process (built once, reused for every slot)."""
 
     env: gym.Env | None = None
-    oracle = None
+    oracle: Oracle | None = None
 
     @classmethod
     def init(cls, plan: CollectionPlan) -> None:
-        from lfs_lerobot.oracles.factory import make_oracle
-
         cls.plan = plan
         cls.env = make_env(make_env_config(plan.env))
         cls.oracle = make_oracle(plan.oracle)
@@ -266,14 +251,12 @@ def _build_dataset(plan: CollectionPlan, summaries: list[dict[str, Any]], oracle
         "success_rate": float(np.mean([s["success"] for s in summaries])),
         "seconds_per_episode": float(np.mean([s.get("seconds", 0.0) for s in summaries])),
     }
-    (building / METADATA_FILE).write_text(json.dumps(metadata, indent=2))
+    write_metadata(building, metadata)
     os.replace(building, plan.root)
 
 
 def collect(plan: CollectionPlan) -> Path:
     """Collect `plan.episodes` oracle episodes into a LeRobot dataset at `plan.root`; resumable."""
-    from lfs_lerobot.oracles.factory import make_oracle
-
     plan.root = Path(plan.root)
     existing = read_metadata(plan.root)
     if existing is not None:

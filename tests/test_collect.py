@@ -12,14 +12,9 @@ from lerobot.datasets import LeRobotDataset
 from lerobot.envs.factory import make_env as lerobot_make_env
 from support import reacher_plan
 
-from lfs_lerobot.collect import (
-    _staging_dir,
-    collect,
-    make_env,
-    make_env_config,
-    read_metadata,
-    rollout,
-)
+from lfs_lerobot.collect import _staging_dir, collect, rollout
+from lfs_lerobot.dataset_meta import read_metadata
+from lfs_lerobot.envs.factory import make_env, make_env_config
 from lfs_lerobot.oracles.factory import make_oracle
 from lfs_lerobot.presets import load_preset, preset_names
 

@@ -9,13 +9,14 @@ saved episode is lost. Afterwards `meta/lfs_lerobot.json` records what `lerobot 
 
 from __future__ import annotations
 
-import json
 import shutil
 from pathlib import Path
 from typing import Any
 
+from lfs_lerobot import dataset_meta
 from lfs_lerobot.cli.args import Command, as_bool, as_int
 from lfs_lerobot.cli.resolve import default_root, env_settings
+from lfs_lerobot.dataset_meta import recorded_episodes
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.presets import PresetError, load_preset
 
@@ -40,12 +41,6 @@ COMMAND = Command(
     required=("task",),
     passthrough="lerobot-record",
 )
-
-
-def recorded_episodes(root: Path) -> int | None:
-    """Episodes saved in a LeRobot dataset folder; None when there is no dataset there."""
-    info = root / "meta" / "info.json"
-    return int(json.loads(info.read_text()).get("total_episodes", 0)) if info.is_file() else None
 
 
 class RecordPlan:
@@ -127,8 +122,6 @@ class RecordPlan:
 def write_metadata(plan: RecordPlan) -> dict[str, Any]:
     from lerobot.datasets import LeRobotDatasetMetadata
 
-    from lfs_lerobot.collect import METADATA_FILE
-
     meta = LeRobotDatasetMetadata(plan.repo_id, root=plan.root)
     lengths = [int(n) for n in meta.episodes["length"]]
     metadata = {
@@ -143,7 +136,7 @@ def write_metadata(plan: RecordPlan) -> dict[str, Any]:
         "episodes": [{"episode": i, "length": n} for i, n in enumerate(lengths)],
         "settings": {"robot": plan.fields, "teleop": plan.teleop},
     }
-    (plan.root / METADATA_FILE).write_text(json.dumps(metadata, indent=2))
+    dataset_meta.write_metadata(plan.root, metadata)
     return metadata
 
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from lfs_lerobot.collect import read_metadata
+from lfs_lerobot.dataset_meta import read_metadata
 from lfs_lerobot.paths import dataset_dir
 from lfs_lerobot.presets import PresetError, load_preset
 

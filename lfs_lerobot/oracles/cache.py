@@ -38,14 +38,3 @@ def cached_weights(kind: str, settings: dict[str, Any], train: Callable[[], dict
         save_atomically({**train(), "settings": settings}, path)
     return path
 
-
-def training_env(task: str, action_repeat: int, episode_length: int):
-    """The dataset's DMControl env without cameras, limited to `episode_length` policy steps."""
-    import gymnasium as gym
-
-    from lfs_lerobot.envs.dmc import DmcEnv
-
-    env = DmcEnv(task, cameras=(), action_repeat=action_repeat)
-    limited = gym.wrappers.TimeLimit(env, max_episode_steps=episode_length)
-    limited.state_vector = env.state_vector  # trainers read the true state through the wrapper
-    return limited

@@ -20,8 +20,9 @@ import torch
 from torch import nn
 from tqdm import tqdm
 
+from lfs_lerobot.envs.factory import dmc_training_env
 from lfs_lerobot.hashing import sha256_file
-from lfs_lerobot.oracles.cache import cache_path, cached_weights, save_atomically, training_env
+from lfs_lerobot.oracles.cache import cache_path, cached_weights, save_atomically
 
 
 def _mlp(inputs: int, outputs: int, hidden: int = 256) -> nn.Sequential:
@@ -182,7 +183,7 @@ class SacOracle:
 
     def _cached_or_trained(self) -> Path:
         def train() -> dict[str, Any]:
-            env = training_env(self.task, self.action_repeat, self.episode_length)
+            env = dmc_training_env(self.task, self.action_repeat, self.episode_length)
             actor = train_sac(env, self.steps, self.seed, checkpoint=self.checkpoint_path())
             return {"actor": actor.state_dict(), "state_dim": actor.net[0].in_features,
                     "action_dim": actor.net[-1].out_features // 2}

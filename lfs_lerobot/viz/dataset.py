@@ -17,7 +17,7 @@ from lerobot.datasets import LeRobotDataset
 from lerobot.utils.constants import ACTION, DONE, OBS_IMAGES, OBS_STATE, REWARD, SUCCESS
 from torch.utils.data import DataLoader, Subset
 
-from lfs_lerobot.collect import read_metadata
+from lfs_lerobot.dataset_meta import read_metadata
 
 BATCH_SIZE = 16  # frames decoded at a time; bounds memory for long episodes
 

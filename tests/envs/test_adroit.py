@@ -5,9 +5,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from lfs_lerobot.collect import make_env, make_env_config
 from lfs_lerobot.envs.adroit import ADROIT_TASKS, CONTROL_DT, AdroitEnv, adroit_fps
 from lfs_lerobot.envs.configuration_envs import LfsAdroitEnvConfig
+from lfs_lerobot.envs.factory import make_env, make_env_config
 
 
 @pytest.mark.parametrize("name", sorted(ADROIT_TASKS))
@@ -111,7 +111,8 @@ ORACLE_FILE = Path("/work/shared/oracles/dapg/pen-v0.pickle")
 def test_collecting_pen_keeps_only_successful_episodes_with_state_and_both_cameras(tmp_path):
     from lerobot.datasets import LeRobotDataset
 
-    from lfs_lerobot.collect import CollectionPlan, collect, read_metadata
+    from lfs_lerobot.collect import CollectionPlan, collect
+    from lfs_lerobot.dataset_meta import read_metadata
     from lfs_lerobot.oracles.dapg_download import SHA256
     from lfs_lerobot.presets import load_preset
 

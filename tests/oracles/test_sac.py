@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from lfs_lerobot.envs.dmc import DmcEnv
-from lfs_lerobot.oracles.cache import training_env
+from lfs_lerobot.envs.factory import dmc_training_env
 from lfs_lerobot.oracles.factory import make_oracle
 from lfs_lerobot.oracles.sac import train_sac
 
@@ -48,7 +48,7 @@ def test_acts_deterministically_within_the_action_bounds(lerobot_home):
 
 def test_training_is_reproducible_from_its_seed():
     def train(seed: int) -> dict[str, torch.Tensor]:
-        env = training_env("reacher_easy", action_repeat=2, episode_length=20)
+        env = dmc_training_env("reacher_easy", action_repeat=2, episode_length=20)
         return train_sac(env, steps=120, seed=seed, start_steps=60, batch_size=32).state_dict()
 
     first, second, other = train(0), train(0), train(1)
@@ -76,7 +76,7 @@ def test_a_killed_or_extended_training_gives_the_uninterrupted_result(tmp_path):
     settings = {"steps": 120, "seed": 0, "start_steps": 30, "batch_size": 16, "checkpoint_every": 40}
 
     def env(killed_at: int | None = None):
-        env = training_env("reacher_easy", action_repeat=2, episode_length=20)
+        env = dmc_training_env("reacher_easy", action_repeat=2, episode_length=20)
         return env if killed_at is None else KilledAt(env, killed_at)
 
     straight = train_sac(env(), **settings).state_dict()
@@ -98,7 +98,7 @@ def test_a_checkpoint_further_than_the_preset_is_left_alone(lerobot_home):
     oracle = make_oracle(SPEC)  # 300 steps
     checkpoint = oracle.checkpoint_path()
     assert checkpoint.name.endswith(".training.pt")
-    env = training_env("reacher_easy", action_repeat=2, episode_length=50)
+    env = dmc_training_env("reacher_easy", action_repeat=2, episode_length=50)
     train_sac(env, steps=400, seed=0, start_steps=100, checkpoint=checkpoint, checkpoint_every=100)
     assert torch.load(checkpoint, weights_only=True)["next_step"] == 400
     assert oracle.checkpoint_path() is None  # a 300-step training would start from scratch

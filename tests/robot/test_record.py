@@ -15,7 +15,8 @@ from conftest import TINY, record_args
 from lerobot.datasets import LeRobotDataset
 
 from lfs_lerobot.cli import main
-from lfs_lerobot.cli.record import RecordPlan, recorded_episodes
+from lfs_lerobot.cli.record import RecordPlan
+from lfs_lerobot.dataset_meta import recorded_episodes
 
 pytestmark = pytest.mark.slow
 HOME = [0.4, 0.0, 0.25]

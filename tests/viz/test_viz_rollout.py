@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from rerun.experimental import RrdReader
 
-from lfs_lerobot.collect import make_env, make_env_config
+from lfs_lerobot.envs.factory import make_env, make_env_config
 from lfs_lerobot.viz.rollout import RerunRolloutRecorder
 
 STEPS = 5  # the env's time limit
@@ -78,7 +78,7 @@ def test_rollout_file_complete_without_close(rrd, tmp_path):
     path = tmp_path / "unclosed.rrd"
     settings = {**rrd.env_settings(episode_length=STEPS), "rerun_path": str(path)}
     script = textwrap.dedent(f"""
-        from lfs_lerobot.collect import make_env, make_env_config
+        from lfs_lerobot.envs.factory import make_env, make_env_config
         env = make_env(make_env_config({settings!r}))
         for seed in (0, 1):
             env.reset(seed=seed)

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from lfs_lerobot.collect import make_env, make_env_config, read_metadata
-from lfs_lerobot.oracles.learnability import load_state_action, state_bc_check, train_state_policy
+from lfs_lerobot.analysis.learnability import load_state_action, state_bc_check, train_state_policy
+from lfs_lerobot.dataset_meta import read_metadata
+from lfs_lerobot.envs.factory import make_env, make_env_config
 
 
 def test_dataset_records_the_true_state_the_oracle_saw(tiny_reacher_dataset):
@@ -37,9 +38,9 @@ def test_check_reports_oracle_and_clone_side_by_side(tiny_reacher_dataset):
 def test_perturbed_demos_are_compared_with_the_oracle_run_on_the_clones_seeds(tmp_path):
     from support import reacher_plan
 
+    from lfs_lerobot.analysis.learnability import evaluate_on_true_state
     from lfs_lerobot.collect import collect
     from lfs_lerobot.oracles.factory import make_oracle
-    from lfs_lerobot.oracles.learnability import evaluate_on_true_state
 
     plan = reacher_plan(tmp_path / "dart")
     plan.action_noise = 1.0

@@ -16,6 +16,10 @@ import torch
 from torch import nn
 from tqdm import tqdm
 
+from lfs_lerobot.dataset_meta import read_metadata
+from lfs_lerobot.envs.factory import make_state_env
+from lfs_lerobot.oracles.factory import make_oracle
+
 ENV_STATE = "observation.environment_state"
 BC_STEPS = 10_000  # at 3000, walker-walk's SAC demos cloned to 61% of the oracle, at 10000 to 82%
 
@@ -37,7 +41,7 @@ class StateBcResult:
 
 def load_state_action(root: Path) -> tuple[np.ndarray, np.ndarray]:
     """(states, actions) of every frame, read from the dataset's parquet files (no video decoding)."""
-    from lerobot.datasets import LeRobotDataset
+    from lerobot.datasets import LeRobotDataset  # deferred: heavy (datasets, video decoders), load time only
 
     dataset = LeRobotDataset("lfs/state_bc", root=root)
     if ENV_STATE not in dataset.meta.features:
@@ -83,9 +87,7 @@ def train_state_policy(states: np.ndarray, actions: np.ndarray, steps: int = BC_
 def true_state_episodes(act, env_settings: dict, episodes: int, first_seed: int = 1000,
                         reset=None) -> tuple[list[float], list[bool]]:
     """Per-episode return and success of `act(sim) -> action` on seeds first_seed.., no rendering."""
-    from lfs_lerobot.collect import make_env, make_env_config
-
-    env = make_env(make_env_config({**env_settings, "cameras": []}))  # state only: nothing to render
+    env = make_state_env(env_settings)
     returns, successes = [], []
     for i in tqdm(range(episodes), desc="closed-loop episodes", unit="episode", leave=False):
         env.reset(seed=first_seed + i)
@@ -123,9 +125,6 @@ def state_bc_check(root: Path, episodes: int = 10, steps: int = BC_STEPS, seed: 
     or filtered (`keep_only_successful`): they then do not measure the oracle, so the oracle itself
     runs on the clone's seeds.
     """
-    from lfs_lerobot.collect import read_metadata
-    from lfs_lerobot.oracles.factory import make_oracle
-
     metadata = read_metadata(root)
     if metadata is None:
         raise ValueError(f"{root} is not a dataset made by `lerobot collect`.")

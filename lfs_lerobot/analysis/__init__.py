@@ -1,0 +1,1 @@
+"""Diagnostics of collected data (not used by training or evaluation)."""
