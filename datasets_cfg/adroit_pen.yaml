@@ -15,6 +15,6 @@ collect:
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)
   keep_only_successful: true  # the paper's demos are expert successes (the DAPG expert: 15/20 here);
                               # a failed seed is replaced by seed + i + k * episodes
-eval:
+eval:                     # ProtocolConfig fields (lfs_lerobot/protocol.py)
   episodes: 25            # fixed seeds 1000..1024 (eai-vc/PVR evaluate 50)
   metric: success         # success: more than 20 goal-achieved steps in the episode (DAPG)

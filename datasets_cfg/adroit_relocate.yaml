@@ -17,6 +17,6 @@ collect:
                               # a failed seed is replaced by seed + i + k * episodes
   action_noise: 0.1       # DART: executed action = oracle's + N(0, 0.1), the oracle's is recorded; state-BC
                           # on 20 demos: 76% of the oracle's success without noise, 84% with it
-eval:
+eval:                     # ProtocolConfig fields (lfs_lerobot/protocol.py)
   episodes: 25            # fixed seeds 1000..1024 (eai-vc/PVR evaluate 50)
   metric: success         # success: more than 25 goal-achieved steps in the episode (DAPG)

@@ -18,7 +18,5 @@ collect:
   episodes: 100
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)
   keep_only_successful: false
-eval:
-  episodes: 10            # the paper's DMC protocol, on fixed seeds 1000..1009
-  metric: return          # DMControl: return (Adroit: success)
+eval:                     # ProtocolConfig fields (lfs_lerobot/protocol.py) that differ from its defaults
   max_return: 1000        # normalized return = return / 1000

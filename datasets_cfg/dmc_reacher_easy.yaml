@@ -17,7 +17,5 @@ collect:
   keep_only_successful: false
   action_noise: 1.0       # DART: executed action = oracle's + N(0, 1) (clipped), the oracle's is recorded;
                           # state-BC on 20 demos: 36% of the oracle without noise, 92% with it
-eval:
-  episodes: 10            # the paper's DMC protocol, on fixed seeds 1000..1009
-  metric: return          # DMControl: return (Adroit: success)
+eval:                     # ProtocolConfig fields (lfs_lerobot/protocol.py) that differ from its defaults
   max_return: 1000        # normalized return = return / 1000

@@ -12,9 +12,9 @@ record:                   # lerobot record defaults (robot=, teleop=, episodes=)
   robot: xarm7_sim
   teleop: scripted
   episodes: 10
-policy:                   # overrides of the policy preset for this dataset
+policy:                   # overrides of the policy preset's fields for this dataset
   n_obs_steps: 1          # a single frame (the paper's real-robot setting)
-train:
+train:                    # ProtocolConfig fields (lfs_lerobot/protocol.py)
   epochs: 1               # "1 epoch is sufficient for our real robot experiments"
   eval_every_epochs: 1
 eval:

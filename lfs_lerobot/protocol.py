@@ -1,18 +1,120 @@
-"""The paper's evaluation protocol: evaluate every few epochs, report the mean of the 3 best.
+"""The paper's evaluation protocol for behavior cloning, all of it in one place.
 
-`lerobot-train` saves a checkpoint at every evaluation point; each one is then evaluated by
-`lerobot-eval` on the same fixed seeds, and the results go to `<run>/protocol.json`.
+"Policies are evaluated every two epochs for a total of 100 epochs in simulation, and we report the
+average performance over the 3 best epochs" (Hansen et al. 2023, Sec. 4.1). Here:
+
+- the schedule: epochs convert to LeRobot optimizer steps from the dataset size and batch size, and
+  `lerobot-train` saves a checkpoint at every evaluation point (`--save_freq`); its in-loop
+  evaluation stays off (`--env_eval_freq=0`): it would start at the training seed, whose scenes can
+  be the demonstrations' own (collection seeds 0..N-1);
+- the evaluation: `lerobot-eval` runs every saved checkpoint on the same fixed seeds,
+  FIRST_EVAL_SEED + i for episode i;
+- the metric: the mean of the TOP_K best evaluations of `metric` (return for DMControl, success rate
+  for Adroit and the xArm; also return / `max_return`), written to `<run>/protocol.json`.
+
+`protocol=final` keeps the seeds and the metric but evaluates the last checkpoint only.
 """
 
 from __future__ import annotations
 
 import json
+import math
+import os
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from lfs_lerobot.lerobot_scripts import run_script
 
+# Seed of the first evaluation episode: LeRobot's default seed, and past every collection seed.
+FIRST_EVAL_SEED = 1000
 TOP_K = 3
+PROTOCOLS = ("paper", "final")
+METRICS = ("return", "success")
+
+
+@dataclass
+class ProtocolConfig:
+    """The protocol's settings; a preset's `train:` / `eval:` sections or the command line override them."""
+
+    # paper: evaluate every `eval_every_epochs`, report the top-3 mean; final: the last checkpoint only.
+    protocol: str = "paper"
+    # Passes over the dataset; converted to optimizer steps from the dataset size and batch size.
+    epochs: int = 100
+    # Epochs between evaluations (protocol=paper).
+    eval_every_epochs: int = 2
+    # Episodes per evaluation (the paper's DMControl protocol; Adroit presets set 25).
+    eval_episodes: int = 10
+    # What the top-k mean averages: "return" (DMControl) or "success" (Adroit, xArm).
+    metric: str = "return"
+    # The task's best possible return, to report return / max_return (DMControl: 1000); None: not reported.
+    max_return: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.protocol not in PROTOCOLS:
+            raise ValueError(f"protocol={self.protocol}: valid protocols are {', '.join(PROTOCOLS)}.")
+        if self.metric not in METRICS:
+            raise ValueError(f"metric={self.metric}: valid metrics are {', '.join(METRICS)}.")
+        for name in ("epochs", "eval_every_epochs", "eval_episodes"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name}={getattr(self, name)}: must be at least 1.")
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """Optimizer steps of a run and its evaluation points."""
+
+    steps: int
+    save_every: int  # steps between saved checkpoints, each one an evaluation point
+    steps_per_epoch: float
+
+    def evaluation_steps(self) -> list[int]:
+        """The steps whose checkpoints are evaluated (LeRobot also saves the last step)."""
+        return sorted({*range(self.save_every, self.steps + 1, self.save_every), self.steps})
+
+
+def schedule(config: ProtocolConfig, frames: int, batch_size: int, steps: int | None = None) -> Schedule:
+    """Epochs -> steps, and the evaluation points.
+
+    With protocol=paper the evaluations are evenly spaced and the last one is at the end (the steps are
+    rounded up to a multiple of the interval); with `steps` given, an evaluation falls every
+    `eval_every_epochs` worth of steps. With protocol=final only the last checkpoint is evaluated.
+    """
+    steps_per_epoch = frames / batch_size
+    if steps is not None and steps < 1:
+        raise ValueError(f"steps={steps}: must be at least 1.")
+    total = steps or math.ceil(config.epochs * steps_per_epoch)
+    if config.protocol == "final":
+        return Schedule(total, total, steps_per_epoch)
+    if steps is not None:
+        return Schedule(total, max(1, round(config.eval_every_epochs * steps_per_epoch)), steps_per_epoch)
+    evaluations = max(1, round(config.epochs / config.eval_every_epochs))
+    save_every = math.ceil(total / evaluations)
+    return Schedule(evaluations * save_every, save_every, steps_per_epoch)
+
+
+# ----------------------------------------------------------------------------- LeRobot's flags
+
+
+def lerobot_train_flags(plan: Schedule) -> list[str]:
+    """What the protocol asks of `lerobot-train`: the steps, a checkpoint at every evaluation point,
+    no in-loop evaluation."""
+    return [f"--steps={plan.steps}", "--env_eval_freq=0", f"--save_freq={plan.save_every}"]
+
+
+def eval_flags(episodes: int, batch_size: int | None = None) -> list[str]:
+    """Episodes per evaluation and parallel envs (default: one per core, at most one per episode)."""
+    return [f"--eval.n_episodes={episodes}",
+            f"--eval.batch_size={batch_size or min(episodes, os.cpu_count() or 1)}"]
+
+
+def lerobot_eval_flags(episodes: int, batch_size: int | None = None,
+                       seed: int = FIRST_EVAL_SEED) -> list[str]:
+    """`lerobot-eval`'s episodes, parallel envs and the fixed seeds (episode i: `seed` + i)."""
+    return [*eval_flags(episodes, batch_size), f"--seed={seed}"]
+
+
+# ----------------------------------------------------------------------------- evaluation
 
 
 def checkpoints(run_dir: Path) -> list[Path]:
@@ -60,9 +162,11 @@ def report(summary: dict[str, Any]) -> str:
     return "\n".join([*lines, line])
 
 
-def run_protocol(run_dir: Path, eval_args: list[str], steps_per_epoch: float, metric: str,
-                 max_return: float | None) -> dict[str, Any]:
-    summary = summarize(evaluate_checkpoints(run_dir, eval_args, steps_per_epoch), metric, max_return)
+def run_protocol(run_dir: Path, eval_args: list[str], plan: Schedule,
+                 config: ProtocolConfig) -> dict[str, Any]:
+    """Evaluate every checkpoint of a finished `lerobot-train` run; write and print the summary."""
+    results = evaluate_checkpoints(run_dir, eval_args, plan.steps_per_epoch)
+    summary = summarize(results, config.metric, config.max_return)
     (run_dir / "protocol.json").write_text(json.dumps(summary, indent=2))
     print("\n" + report(summary) + f"\n(written to {run_dir / 'protocol.json'})")
     return summary

@@ -1,19 +1,6 @@
 # LfS: the paper's shallow ConvNet trained from scratch, with random-shift augmentation.
+# Only what differs from the defaults (LfsAugConfig, TrainingConfig, ProtocolConfig):
+# `lerobot train policy=lfs_aug dataset=<preset> explain=true` lists every value and its source.
 description: "LfS ConvNet + Flare fusion + MLP head, random shift (pad 12 at 256 px)"
-policy:                   # fields of LfsAugConfig (--policy.<key>)
+policy:
   type: lfs_aug
-  n_obs_steps: 3          # frame stack, fused Flare-style in feature space
-  crop_fraction: 0.875    # 256 -> 224 center crop
-  shift_pad_fraction: 0.046875   # 12 px at 256 (4 px at 84)
-  num_conv_layers: 5
-  num_filters: 32
-  hidden_dim: 256
-  num_hidden_layers: 3
-  use_state: false        # the paper's policies see images only
-  lr: 0.001
-train:                    # LeRobot TrainPipelineConfig fields, plus `epochs`
-  batch_size: 256
-  epochs: 100             # converted to LeRobot steps from the dataset size and batch size
-  protocol: paper         # evaluate every 2 epochs with lerobot-eval, report the mean of the 3 best
-  eval_every_epochs: 2
-  num_workers: 2

@@ -8,7 +8,5 @@ train:                    # keys of `lerobot train`
   epochs: 12
   eval_every_epochs: 4
   eval_episodes: 5
-  batch_size: 256
-  protocol: paper
 policies: [lfs, lfs_aug]
 seeds: [1, 2, 3]

@@ -31,3 +31,26 @@ def test_policy_presets_name_a_registered_type():
 
     for name in preset_names("policy"):
         assert load_preset("policy", name)["policy"]["type"] in PreTrainedConfig.get_known_choices()
+
+
+def test_presets_hold_only_what_differs_from_the_defaults():
+    """The config dataclasses are the one home of each default: a preset that repeats one is stale."""
+    from lerobot.configs.policies import PreTrainedConfig
+
+    import lerobot_policy_lfs  # noqa: F401
+    from lfs_lerobot.cli.train import EVAL_SECTION, TrainingConfig, defaults
+    from lfs_lerobot.protocol import ProtocolConfig
+
+    run_defaults = defaults(TrainingConfig) | defaults(ProtocolConfig)
+    for kind in ("policy", "dataset"):
+        for name in preset_names(kind):
+            preset = load_preset(kind, name)
+            policy = {k: v for k, v in preset.get("policy", {}).items() if k != "type"}
+            if "type" in preset.get("policy", {}):
+                policy_defaults = defaults(PreTrainedConfig.get_choice_class(preset["policy"]["type"]))
+                repeated = {k for k, v in policy.items() if policy_defaults.get(k) == v}
+                assert not repeated, f"{kind} preset {name} repeats the defaults of {sorted(repeated)}"
+            evaluation = {EVAL_SECTION[k]: v for k, v in preset.get("eval", {}).items()}
+            sections = {**preset.get("train", {}), **evaluation}
+            repeated = {k for k, v in sections.items() if k in run_defaults and run_defaults[k] == v}
+            assert not repeated, f"{kind} preset {name} repeats the defaults of {sorted(repeated)}"

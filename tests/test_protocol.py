@@ -1,6 +1,13 @@
 import pytest
 
-from lfs_lerobot.protocol import report, summarize
+from lfs_lerobot.protocol import (
+    FIRST_EVAL_SEED,
+    ProtocolConfig,
+    lerobot_eval_flags,
+    report,
+    schedule,
+    summarize,
+)
 
 
 def evaluations(values, metric):
@@ -20,3 +27,29 @@ def test_top3_mean_of_success_rates_has_no_normalization():
     assert summary["top_k_mean"] == pytest.approx((0.8 + 0.6 + 0.4) / 3)
     assert "normalized_top_k_mean" not in summary
     assert "60.0%" in report(summary)
+
+
+def test_paper_schedule_spaces_the_evaluations_evenly_and_ends_on_one():
+    plan = schedule(ProtocolConfig(epochs=10, eval_every_epochs=2), frames=24, batch_size=5)
+    assert plan.steps_per_epoch == 24 / 5
+    assert (plan.steps, plan.save_every) == (50, 10)  # ceil(48 / 5 evaluations) = 10, rounded up to 5 x 10
+    assert plan.evaluation_steps() == [10, 20, 30, 40, 50]
+
+
+def test_given_steps_keep_the_interval_in_epochs_and_final_evaluates_once():
+    config = ProtocolConfig(epochs=10, eval_every_epochs=2)
+    assert schedule(config, frames=24, batch_size=4, steps=30).save_every == 12  # 2 epochs of 6 steps
+    final = schedule(ProtocolConfig(protocol="final", epochs=10), frames=24, batch_size=5)
+    assert (final.steps, final.evaluation_steps()) == (48, [48])
+
+
+def test_every_evaluation_uses_the_same_fixed_seeds():
+    assert lerobot_eval_flags(3, batch_size=2) == ["--eval.n_episodes=3", "--eval.batch_size=2",
+                                                  f"--seed={FIRST_EVAL_SEED}"]
+    assert FIRST_EVAL_SEED == 1000  # past every collection seed (0..N-1): no demonstration's scene
+
+
+def test_protocol_settings_are_checked():
+    for wrong in ({"protocol": "best"}, {"metric": "reward"}, {"eval_every_epochs": 0}):
+        with pytest.raises(ValueError):
+            ProtocolConfig(**wrong)

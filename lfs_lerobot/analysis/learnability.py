@@ -19,6 +19,7 @@ from tqdm import tqdm
 from lfs_lerobot.dataset_meta import read_metadata
 from lfs_lerobot.envs.factory import make_state_env
 from lfs_lerobot.oracles.factory import make_oracle
+from lfs_lerobot.protocol import FIRST_EVAL_SEED
 
 ENV_STATE = "observation.environment_state"
 BC_STEPS = 10_000  # at 3000, walker-walk's SAC demos cloned to 61% of the oracle, at 10000 to 82%
@@ -84,7 +85,7 @@ def train_state_policy(states: np.ndarray, actions: np.ndarray, steps: int = BC_
     return policy.eval()
 
 
-def true_state_episodes(act, env_settings: dict, episodes: int, first_seed: int = 1000,
+def true_state_episodes(act, env_settings: dict, episodes: int, first_seed: int = FIRST_EVAL_SEED,
                         reset=None) -> tuple[list[float], list[bool]]:
     """Per-episode return and success of `act(sim) -> action` on seeds first_seed.., no rendering."""
     env = make_state_env(env_settings)
@@ -105,7 +106,7 @@ def true_state_episodes(act, env_settings: dict, episodes: int, first_seed: int 
     return returns, successes
 
 
-def evaluate_on_true_state(act, env_settings: dict, episodes: int, first_seed: int = 1000,
+def evaluate_on_true_state(act, env_settings: dict, episodes: int, first_seed: int = FIRST_EVAL_SEED,
                            reset=None) -> tuple[float, float]:
     """Mean return and success rate of `act(sim) -> action` over `episodes` seeds, no rendering."""
     returns, successes = true_state_episodes(act, env_settings, episodes, first_seed, reset)
@@ -113,7 +114,7 @@ def evaluate_on_true_state(act, env_settings: dict, episodes: int, first_seed: i
 
 
 def evaluate_state_policy(policy: StatePolicy, env_settings: dict, episodes: int,
-                          first_seed: int = 1000) -> tuple[float, float]:
+                          first_seed: int = FIRST_EVAL_SEED) -> tuple[float, float]:
     return evaluate_on_true_state(lambda sim: policy.act(sim.state_vector()), env_settings, episodes,
                                   first_seed)
 

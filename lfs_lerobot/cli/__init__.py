@@ -36,12 +36,18 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr)
         return 2
     module = importlib.import_module(f"lfs_lerobot.cli.{name}")
-    if any(a in ("-h", "--help") for a in rest):
+    asks_help = any(a in ("-h", "--help") for a in rest)
+    if asks_help:
         print(module.COMMAND.help())
-        return 0
+        rest = [a for a in rest if a not in ("-h", "--help")]
+        if not (hasattr(module, "explain") and rest):
+            return 0
     try:
         parsed = parse(module.COMMAND, rest)
         register_all()  # our LeRobot types, for the subcommands that build configs in-process
+        if asks_help:  # `lerobot train policy=P dataset=D --help`: that run's values and their sources
+            print("\n" + module.explain(parsed.values))
+            return 0
         return module.run(parsed.values, parsed.passthrough)
     except PresetError as error:
         print(f"error: {error}", file=sys.stderr)

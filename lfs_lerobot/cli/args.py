@@ -14,6 +14,7 @@ class Command:
     keys: dict[str, str]  # key -> help
     required: tuple[str, ...] = ()
     passthrough: str | None = None  # the LeRobot script that receives --dotted.flags
+    epilog: str = ""  # a closing paragraph of the help
 
     def help(self) -> str:
         flags = " [--dotted.flag=value ...]" if self.passthrough else ""
@@ -26,6 +27,8 @@ class Command:
             lines.append(f"  {kind}: {', '.join(preset_names(kind)) or '(none yet)'}")
         if self.passthrough:
             lines += ["", f"Any --dotted.flag=value argument is passed unchanged to `{self.passthrough}`."]
+        if self.epilog:
+            lines += ["", self.epilog]
         return "\n".join(lines)
 
 
@@ -72,7 +75,7 @@ def as_int(values: dict[str, str], key: str, default: int | None = None) -> int 
     return _parsed(values, key, default, int, "an integer")
 
 
-def as_float(values: dict[str, str], key: str, default: float) -> float:
+def as_float(values: dict[str, str], key: str, default: float | None = None) -> float | None:
     return _parsed(values, key, default, float, "a number")
 
 

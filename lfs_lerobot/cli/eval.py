@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import draccus
@@ -13,6 +12,7 @@ from lfs_lerobot.cli.args import Command, as_int, flag_value
 from lfs_lerobot.cli.resolve import resolve_dataset
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.presets import PresetError
+from lfs_lerobot.protocol import FIRST_EVAL_SEED, ProtocolConfig, lerobot_eval_flags
 
 COMMAND = Command(
     name="eval",
@@ -26,9 +26,9 @@ COMMAND = Command(
         "image_size": "with dataset=: select the dataset collected at this frame size",
         "episode_length": "with dataset=: select the dataset collected with this episode length; "
                           "with robot=: commands per trial (default 50)",
-        "episodes": "evaluation episodes (default 10)",
+        "episodes": f"evaluation episodes (default {ProtocolConfig.eval_episodes})",
         "batch_size": "parallel envs (default: min(episodes, cores); 1 with viz=)",
-        "seed": "seed of the first evaluation episode (default 1000, LeRobot's)",
+        "seed": f"seed of the first evaluation episode (default {FIRST_EVAL_SEED})",
         "output_dir": "where eval_info.json and videos go (default: <run>/eval_<episodes>ep)",
         "device": "cpu, cuda or mps",
         "viz": "write every evaluation episode to this Rerun .rrd file",
@@ -74,16 +74,15 @@ def recorded_env(values: dict[str, str], model_dir: Path) -> dict:
 
 def lerobot_eval_args(values: dict[str, str]) -> list[str]:
     model_dir = pretrained_dir(values["policy"])
-    episodes = as_int(values, "episodes", 10)
-    default_batch = 1 if "viz" in values else min(episodes, os.cpu_count() or 1)
-    batch_size = as_int(values, "batch_size", default_batch)
+    episodes = as_int(values, "episodes", ProtocolConfig.eval_episodes)
+    batch_size = as_int(values, "batch_size", 1 if "viz" in values else None)
     if "viz" in values and batch_size != 1:
         raise PresetError("viz= records from one env; leave batch_size= unset (or 1) with viz=.")
     output_dir = Path(values.get("output_dir", run_folder(model_dir) / f"eval_{episodes}ep"))
     args = [f"--policy.path={model_dir}"]
     args += [f"--env.{k}={flag_value(v)}" for k, v in recorded_env(values, model_dir).items()]
-    args += [f"--eval.n_episodes={episodes}", f"--eval.batch_size={batch_size}",
-             f"--seed={as_int(values, 'seed', 1000)}", f"--output_dir={output_dir}"]
+    args += lerobot_eval_flags(episodes, batch_size, as_int(values, "seed", FIRST_EVAL_SEED))
+    args.append(f"--output_dir={output_dir}")
     if "device" in values:
         args.append(f"--policy.device={values['device']}")
     if "viz" in values:
@@ -134,7 +133,7 @@ def run_on_robot(values: dict[str, str]) -> int:
         agent = ScriptedAgent(robot) if scripted else PolicyAgent(model_dir, config.task, config.camera_name,
                                                                   values.get("device"))
         length = getattr(config, "episode_length", None) or as_int(values, "episode_length", 50)
-        results = run_trials(robot, agent, trials, length, seed=as_int(values, "seed", 1000))
+        results = run_trials(robot, agent, trials, length, seed=as_int(values, "seed", FIRST_EVAL_SEED))
     finally:
         robot.disconnect()
     report = summarize(results, {"robot": values["robot"], "task": config.task, "policy": values["policy"],

@@ -15,6 +15,7 @@ from pathlib import Path
 from lfs_lerobot.cli import collect, train
 from lfs_lerobot.cli.args import Command
 from lfs_lerobot.presets import PresetError, load_preset
+from lfs_lerobot.protocol import TOP_K
 
 COMMAND = Command(
     name="study",
@@ -43,7 +44,7 @@ def table(study: dict, results: dict[str, list[dict]]) -> str:
         lines.append(f"| {policy} | " + " | ".join(f"{v:.1f}" for v in values)
                      + f" | {statistics.mean(values):.1f} | {spread:.1f} |")
     metric = next(iter(results.values()))[0]["metric"]
-    lines += ["", f"Metric: {metric}, mean of the 3 best evaluations of each run."]
+    lines += ["", f"Metric: {metric}, mean of the {TOP_K} best evaluations of each run."]
     return "\n".join(lines)
 
 

@@ -1,20 +1,34 @@
-"""`lerobot train policy=<preset> dataset=<preset> [key=value ...] [--lerobot.flag=value ...]`."""
+"""`lerobot train policy=<preset> dataset=<preset> [key=value ...] [--lerobot.flag=value ...]`.
+
+Every value of a run has one home for its default and a fixed order of overrides, later ones winning:
+the dataclass default (the policy type's config, `TrainingConfig` here, `protocol.ProtocolConfig`),
+the policy preset, the dataset preset, the command line. `TrainPlan.settings` records, per value,
+which of them it came from; `explain=true` (or `--help` with policy= and dataset=) prints them.
+"""
 
 from __future__ import annotations
 
-import math
-import os
+import dataclasses
+import enum
+import shlex
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
-from lfs_lerobot.cli.args import Command, as_bool, as_int, flag_value
+from lerobot.configs import PreTrainedConfig
+
+from lfs_lerobot import protocol
+from lfs_lerobot.cli.args import Command, as_bool, as_float, as_int, flag_value
 from lfs_lerobot.cli.resolve import DatasetRef, resolve_dataset
 from lfs_lerobot.lerobot_scripts import run_script
+from lfs_lerobot.policies.pretrained.configuration_pretrained import ENCODER_NAMES
 from lfs_lerobot.presets import PresetError, load_preset
+from lfs_lerobot.protocol import ProtocolConfig, Schedule
 
 COMMAND = Command(
     name="train",
     summary="Train a policy preset on a dataset preset with `lerobot-train`, evaluating it in the "
-    "simulator the dataset was recorded in. protocol=paper (the presets' default) evaluates every "
+    "simulator the dataset was recorded in. protocol=paper (the default) evaluates every "
     "eval_every_epochs epochs with `lerobot-eval` and reports the mean of the 3 best evaluations; "
     "protocol=final evaluates the last checkpoint only, on the same fixed seeds.",
     keys={
@@ -24,28 +38,79 @@ COMMAND = Command(
         "image_size": "select the dataset collected at this frame size",
         "episode_length": "select the dataset collected with this episode length",
         "output_dir": "run folder (default: runs/<policy>-<dataset>-seed<seed>)",
-        "seed": "training seed (default 1000, LeRobot's)",
-        "steps": "optimizer steps (default: from the preset's epochs)",
-        "epochs": "passes over the dataset, converted to steps (default: the preset's)",
-        "batch_size": "batch size (default: the preset's)",
-        "num_workers": "data loader workers (default: the preset's)",
-        "lr": "learning rate (default: the preset's)",
+        "seed": "training seed",
+        "steps": "optimizer steps (default: from epochs)",
+        "epochs": "passes over the dataset, converted to steps",
+        "batch_size": "batch size",
+        "num_workers": "data loader workers",
+        "lr": "learning rate",
         "camera": "camera to train on (default: the dataset's first)",
         "device": "cpu, cuda or mps (default: LeRobot's choice)",
         "protocol": "paper (evaluate every eval_every_epochs, top-3 mean) or final (once, at the end)",
-        "eval_every_epochs": "with protocol=paper (default: the preset's)",
-        "eval_episodes": "episodes per evaluation (default: the dataset preset's)",
+        "eval_every_epochs": "epochs between evaluations, with protocol=paper",
+        "eval_episodes": "episodes per evaluation",
         "encoder_weights": "pre-trained encoders: the checkpoint in its published format (PVR fused: a "
                            "folder of its files; default: download the published file)",
         "random_weights": "pre-trained encoders: true runs with a random encoder (marked in config.json)",
+        "explain": "true: print every value of the run and where it came from, then stop",
     },
     required=("policy", "dataset"),
     passthrough="lerobot-train",
+    epilog="Defaults: the policy type's config dataclass (e.g. LfsAugConfig in "
+    "lfs_lerobot/policies/lfs/configuration_lfs.py), TrainingConfig (lfs_lerobot/cli/train.py) and "
+    "ProtocolConfig (lfs_lerobot/protocol.py); the policy preset, then the dataset preset, then the "
+    "command line override them. With policy= and dataset=, --help (or explain=true) lists every value "
+    "of that run and where it came from.",
 )
 
-PROTOCOLS = ("paper", "final")
-# key=value -> --policy.<field>
-POLICY_KEYS = {"lr": "lr", "camera": "image_key", "device": "device"}
+
+@dataclass
+class TrainingConfig:
+    """`lerobot-train` fields whose defaults here differ from LeRobot's, or that name the run."""
+
+    # Samples per optimizer step (PVR's BC setup; LeRobot's default is 8).
+    batch_size: int = 256
+    # Data-loader worker processes (LeRobot's default is 4).
+    num_workers: int = 2
+    # Training seed (LeRobot's default); part of the default run folder's name.
+    seed: int = 1000
+
+
+COMMAND_LINE = "command line"
+# key=value -> policy field (--policy.<field>)
+POLICY_KEYS = {"lr": ("lr", as_float), "camera": ("image_key", None), "device": ("device", None)}
+TRAINING_KEYS = ("batch_size", "num_workers", "seed")
+PROTOCOL_KEYS = ("protocol", "epochs", "eval_every_epochs", "eval_episodes")
+# A dataset preset's `eval:` section -> ProtocolConfig fields.
+EVAL_SECTION = {"episodes": "eval_episodes", "metric": "metric", "max_return": "max_return"}
+PROTOCOL_FIELDS = {f.name for f in dataclasses.fields(ProtocolConfig)}
+
+
+@dataclass
+class Setting:
+    value: Any
+    source: str  # "LfsAugConfig default", "policy preset lfs_aug", "dataset preset ...", "command line"
+
+    @property
+    def is_default(self) -> bool:
+        return self.source.endswith(" default")
+
+
+def defaults(config_class: type, own_fields_only: bool = False) -> dict[str, Any]:
+    """The dataclass defaults of `config_class`; `own_fields_only`: only fields this package declares."""
+    ours = set()
+    for cls in config_class.__mro__:
+        if cls.__module__.startswith("lfs_lerobot."):
+            ours |= set(vars(cls).get("__annotations__", {}))
+    values = {}
+    for f in dataclasses.fields(config_class):
+        if own_fields_only and f.name not in ours:
+            continue
+        if f.default is not dataclasses.MISSING:
+            values[f.name] = f.default
+        elif f.default_factory is not dataclasses.MISSING:
+            values[f.name] = f.default_factory()
+    return values
 
 
 def encoder_overrides(policy_type: str, values: dict[str, str]) -> dict[str, object]:
@@ -53,8 +118,6 @@ def encoder_overrides(policy_type: str, values: dict[str, str]) -> dict[str, obj
     wanted = [key for key in ("encoder_weights", "random_weights") if key in values]
     if not wanted:
         return {}
-    from lfs_lerobot.policies.pretrained.configuration_pretrained import ENCODER_NAMES
-
     if policy_type.split("_")[0] not in ENCODER_NAMES:
         raise PresetError(f"{' and '.join(wanted)} apply to pre-trained-encoder policies "
                           f"({', '.join(ENCODER_NAMES)} and their _ft / _ft_aug variants), "
@@ -70,77 +133,173 @@ def encoder_overrides(policy_type: str, values: dict[str, str]) -> dict[str, obj
     return overrides
 
 
-def env_flags(dataset: DatasetRef) -> list[str]:
-    """The evaluation env, rebuilt from the settings the dataset recorded (none: recorded on a real robot)."""
-    return [f"--env.{key}={flag_value(value)}" for key, value in (dataset.metadata["env"] or {}).items()]
+class RunSettings:
+    """Every value of a run from the presets and the command line, each with where it came from.
 
+    Sections: `policy` (fields of the policy config, --policy.<field>), `training` (lerobot-train fields,
+    --<field>), `protocol` (ProtocolConfig fields). Needs the presets only, not the dataset folder.
+    """
 
-def eval_flags(episodes: int) -> list[str]:
-    return [f"--eval.n_episodes={episodes}", f"--eval.batch_size={min(episodes, os.cpu_count() or 1)}"]
+    def __init__(self, values: dict[str, str]):
+        self.policy_preset, self.dataset_preset = values["policy"], values["dataset"]
+        policy_preset = load_preset("policy", self.policy_preset)
+        dataset_preset = load_preset("dataset", self.dataset_preset)
+        presets = [(f"policy preset {self.policy_preset}", policy_preset),
+                   (f"dataset preset {self.dataset_preset}", dataset_preset)]
+
+        policy_type = policy_preset["policy"]["type"]
+        self.config_class = PreTrainedConfig.get_choice_class(policy_type)
+        name = self.config_class.__name__
+        self.policy = {"type": Setting(policy_type, presets[0][0])}
+        self.policy |= self._defaults(defaults(self.config_class, own_fields_only=True), f"{name} default")
+        valid = set(defaults(self.config_class))
+        for source, preset in presets:
+            fields_ = {k: v for k, v in preset.get("policy", {}).items() if k != "type"}
+            unknown = sorted(set(fields_) - valid)
+            if unknown:
+                raise PresetError(f"The {source} sets {', '.join(unknown)}: not fields of {name}.")
+            self._layer(self.policy, fields_, source)
+        cli = {field: parse(values, key, None) if parse else values[key]
+               for key, (field, parse) in POLICY_KEYS.items() if key in values}
+        self._layer(self.policy, cli | encoder_overrides(policy_type, values), COMMAND_LINE)
+
+        self.training = self._defaults(defaults(TrainingConfig), "TrainingConfig default")
+        self.protocol = self._defaults(defaults(ProtocolConfig), "ProtocolConfig default")
+        for source, preset in presets:
+            train = preset.get("train", {})
+            self._layer(self.protocol, {k: v for k, v in train.items() if k in PROTOCOL_FIELDS}, source)
+            self._layer(self.training, {k: v for k, v in train.items() if k not in PROTOCOL_FIELDS}, source)
+        evaluation = dataset_preset.get("eval", {})
+        unknown = sorted(set(evaluation) - set(EVAL_SECTION))
+        if unknown:
+            raise PresetError(f"The dataset preset {self.dataset_preset} has eval keys {', '.join(unknown)}; "
+                              f"valid: {', '.join(EVAL_SECTION)}.")
+        self._layer(self.protocol, {EVAL_SECTION[k]: v for k, v in evaluation.items()}, presets[1][0])
+        self._layer(self.training, {k: as_int(values, k) for k in TRAINING_KEYS if k in values}, COMMAND_LINE)
+        cli = {k: values[k] if k == "protocol" else as_int(values, k) for k in PROTOCOL_KEYS if k in values}
+        self._layer(self.protocol, cli, COMMAND_LINE)
+
+    @staticmethod
+    def _defaults(values: dict[str, Any], source: str) -> dict[str, Setting]:
+        return {k: Setting(v, source) for k, v in values.items()}
+
+    @staticmethod
+    def _layer(section: dict[str, Setting], values: dict[str, Any], source: str) -> None:
+        section.update({k: Setting(v, source) for k, v in values.items()})
+
+    def protocol_config(self) -> ProtocolConfig:
+        try:
+            return ProtocolConfig(**{k: s.value for k, s in self.protocol.items()})
+        except ValueError as error:
+            raise PresetError(str(error)) from None
 
 
 class TrainPlan:
     """Everything `lerobot train` resolves from presets, overrides and the dataset."""
 
     def __init__(self, values: dict[str, str]):
-        preset = load_preset("policy", values["policy"])
-        self.dataset = resolve_dataset(values)
-        dataset_preset = load_preset("dataset", self.dataset.name)
-        self.eval_preset = dataset_preset.get("eval", {})
-        # A dataset preset may adjust the policy and training (the xArm sets: 1 frame, 1 epoch).
-        self.train = {**preset.get("train", {}), **dataset_preset.get("train", {})}
-        for key in ("batch_size", "num_workers", "epochs", "eval_every_epochs"):
-            self.train[key] = as_int(values, key, self.train.get(key))
-        self.protocol = values.get("protocol", self.train.pop("protocol", "final"))
-        if self.protocol not in PROTOCOLS:
-            raise PresetError(f"protocol={self.protocol}: valid protocols are {', '.join(PROTOCOLS)}.")
+        self.values = values
+        self.settings = RunSettings(values)
+        self.dataset: DatasetRef = resolve_dataset(values)
         self.has_env = bool(self.dataset.metadata.get("env"))  # none for data recorded on the real arm
         if not self.has_env:
-            self.protocol = "final"
-        frames = sum(e["length"] for e in self.dataset.metadata["episodes"])
-        self.steps_per_epoch = frames / self.train["batch_size"]
-        epochs, every = self.train.pop("epochs"), self.train.pop("eval_every_epochs", None) or 2
-        self.steps = as_int(values, "steps") or math.ceil(epochs * self.steps_per_epoch)
-        self.eval_every = self.steps
-        if self.protocol == "paper" and "steps" in values:
-            self.eval_every = max(1, round(every * self.steps_per_epoch))
-        elif self.protocol == "paper":  # evenly spaced evaluation points, the last one at the end
-            evaluations = max(1, round(epochs / every))
-            self.eval_every = math.ceil(self.steps / evaluations)
-            self.steps = evaluations * self.eval_every
-        self.eval_episodes = as_int(values, "eval_episodes", self.eval_preset.get("episodes", 10))
-        self.seed = as_int(values, "seed", 1000)
-        self.policy = {**preset["policy"], **dataset_preset.get("policy", {})}
-        self.policy.update(encoder_overrides(self.policy["type"], values))
-        marker = "-random-weights" if self.policy.get("random_weights") else ""
+            self.settings.protocol["protocol"] = Setting("final", "the dataset has no simulator (real arm)")
+        self.protocol = self.settings.protocol_config()
+        self.frames = sum(e["length"] for e in self.dataset.metadata["episodes"])
+        batch_size = self.settings.training["batch_size"].value
+        try:
+            self.schedule: Schedule = protocol.schedule(self.protocol, self.frames, batch_size,
+                                                        as_int(values, "steps"))
+        except ValueError as error:
+            raise PresetError(str(error)) from None
+        self.seed = self.settings.training["seed"].value
+        random_weights = self.settings.policy.get("random_weights")
+        marker = "-random-weights" if random_weights and random_weights.value else ""
         self.output_dir = Path(values.get("output_dir", f"runs/{values['policy']}{marker}-{self.dataset.name}"
                                                         f"-seed{self.seed}"))
-        if self.output_dir.exists():
-            raise PresetError(f"output_dir {self.output_dir} already exists; pass output_dir=<new folder> "
-                              "(or --resume=true to continue that run).")
-        self.values = values
+
+    def env_flags(self) -> list[str]:
+        """The evaluation env, rebuilt from the settings the dataset recorded."""
+        env = self.dataset.metadata["env"] or {}
+        return [f"--env.{key}={flag_value(value)}" for key, value in env.items()]
 
     def lerobot_train_args(self) -> list[str]:
-        policy = dict(self.policy)
-        args = [f"--policy.type={policy.pop('type')}"]
-        args += [f"--policy.{k}={flag_value(v)}" for k, v in policy.items()]
-        args += [f"--policy.{POLICY_KEYS[k]}={self.values[k]}" for k in POLICY_KEYS if k in self.values]
+        policy = self.settings.policy
+        args = [f"--policy.type={policy['type'].value}"]
+        args += [f"--policy.{k}={flag_value(s.value)}" for k, s in policy.items()
+                 if k != "type" and not s.is_default]
         args += ["--policy.push_to_hub=false", f"--dataset.repo_id={self.dataset.repo_id}",
                  f"--dataset.root={self.dataset.root}"]
-        args += env_flags(self.dataset) + (eval_flags(self.eval_episodes) if self.has_env else [])
-        args += [f"--{k}={flag_value(v)}" for k, v in self.train.items()]
-        # Both protocols evaluate the saved checkpoints afterwards with lerobot-eval on fixed seeds
-        # (1000 + i): LeRobot's in-loop evaluation starts at the training seed, whose scenes can be
-        # the demonstrations' own (collection seeds 0..N-1).
-        args += [f"--steps={self.steps}", f"--seed={self.seed}", f"--output_dir={self.output_dir}",
-                 "--env_eval_freq=0", f"--save_freq={self.eval_every}",
-                 f"--log_freq={max(1, min(200, self.steps // 10))}", "--wandb.enable=false"]
+        args += self.env_flags() + (protocol.eval_flags(self.protocol.eval_episodes) if self.has_env else [])
+        args += [f"--{k}={flag_value(s.value)}" for k, s in self.settings.training.items() if k != "seed"]
+        # Both protocols evaluate the saved checkpoints afterwards with lerobot-eval (lerobot_eval_args).
+        args += protocol.lerobot_train_flags(self.schedule)
+        args += [f"--seed={self.seed}", f"--output_dir={self.output_dir}",
+                 f"--log_freq={max(1, min(200, self.schedule.steps // 10))}", "--wandb.enable=false"]
         return args
 
     def lerobot_eval_args(self) -> list[str]:
-        """Fixed evaluation seeds (LeRobot's 1000 + i) at every evaluation point."""
-        args = env_flags(self.dataset) + eval_flags(self.eval_episodes) + ["--seed=1000"]
+        """The fixed evaluation seeds at every evaluation point."""
+        args = self.env_flags() + protocol.lerobot_eval_flags(self.protocol.eval_episodes)
         return args + ([f"--policy.device={self.values['device']}"] if "device" in self.values else [])
+
+
+# ----------------------------------------------------------------------------- explain
+
+
+def _shown(value: Any) -> str:
+    if isinstance(value, enum.Enum):
+        return str(value.value)
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k}: {_shown(v)}" for k, v in value.items()) + "}"
+    if isinstance(value, float):
+        return f"{value:g}"
+    return flag_value(value) if value is not None else "None"
+
+
+def _rows(section: dict[str, Setting]) -> list[str]:
+    shown = {k: _shown(s.value) for k, s in section.items()}
+    key_width, value_width = max(map(len, shown)), min(24, max(map(len, shown.values())))
+    return [f"  {k.ljust(key_width)}  {shown[k].ljust(value_width)}  {s.source}" for k, s in section.items()]
+
+
+def _steps(steps: list[int]) -> str:
+    return ", ".join(map(str, steps)) if len(steps) <= 6 else f"{steps[0]}, {steps[1]}, ..., {steps[-1]}"
+
+
+def explain(values: dict[str, str]) -> str:
+    """Every value of the run and where it came from; the schedule too when the dataset exists."""
+    try:
+        plan: TrainPlan | None = TrainPlan(values)
+        settings = plan.settings
+    except PresetError as error:  # no dataset yet: the presets' values, without the schedule
+        plan, missing, settings = None, str(error), RunSettings(values)
+    cls = settings.config_class
+    lines = [f"lerobot train policy={settings.policy_preset} dataset={settings.dataset_preset}: every value "
+             "and where it came from (later sources override earlier ones: the dataclass default, the policy "
+             "preset, the dataset preset, the command line)", "",
+             f"policy: --policy.<field>, defaults in {cls.__name__} ({cls.__module__})",
+             *_rows(settings.policy),
+             "", f"training: --<field> of lerobot-train, defaults in TrainingConfig ({__name__})",
+             *_rows(settings.training),
+             "", f"protocol: defaults in ProtocolConfig ({protocol.__name__})", *_rows(settings.protocol),
+             f"  first evaluation seed {protocol.FIRST_EVAL_SEED} (protocol.FIRST_EVAL_SEED), "
+             f"top-{protocol.TOP_K} mean (protocol.TOP_K)", ""]
+    if plan is None:
+        return "\n".join([*lines, f"schedule: needs the dataset ({missing})"])
+    s = plan.schedule
+    source = COMMAND_LINE if "steps" in values else f"{plan.protocol.epochs} epochs"
+    lines += [f"schedule: protocol.schedule, {plan.frames} frames / batch "
+              f"{settings.training['batch_size'].value} = {s.steps_per_epoch:.2f} steps per epoch",
+              f"  steps         {s.steps}  ({source})",
+              f"  evaluated at  {_steps(s.evaluation_steps())}  ({len(s.evaluation_steps())} evaluations, "
+              f"protocol={plan.protocol.protocol})",
+              "", "Equivalent LeRobot command:",
+              "  " + shlex.join(["lerobot-train", *plan.lerobot_train_args()])]
+    return "\n".join(lines)
+
+
+# ----------------------------------------------------------------------------- run
 
 
 def lerobot_train_args(values: dict[str, str]) -> list[str]:
@@ -148,7 +307,13 @@ def lerobot_train_args(values: dict[str, str]) -> list[str]:
 
 
 def run(values: dict[str, str], passthrough: list[str]) -> int:
+    if as_bool(values, "explain", False):
+        print(explain(values))
+        return 0
     plan = TrainPlan(values)
+    if plan.output_dir.exists():
+        raise PresetError(f"output_dir {plan.output_dir} already exists; pass output_dir=<new folder> "
+                          "(or --resume=true to continue that run).")
     code = run_script("lerobot-train", plan.lerobot_train_args() + passthrough)
     if code == 0 and not plan.has_env:
         task = plan.dataset.metadata.get("task", "reach")
@@ -156,8 +321,5 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
               f"  lerobot eval policy={plan.output_dir} robot=xarm7 task={task}")
     if code != 0 or not plan.has_env:
         return code
-    from lfs_lerobot.protocol import run_protocol
-
-    metric, max_return = plan.eval_preset.get("metric", "return"), plan.eval_preset.get("max_return")
-    run_protocol(plan.output_dir, plan.lerobot_eval_args(), plan.steps_per_epoch, metric, max_return)
+    protocol.run_protocol(plan.output_dir, plan.lerobot_eval_args(), plan.schedule, plan.protocol)
     return 0

@@ -18,6 +18,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from lfs_lerobot.protocol import FIRST_EVAL_SEED
 from lfs_lerobot.robot.features import STATE_KEYS, TASK_DESCRIPTIONS, action_keys
 
 
@@ -127,7 +128,7 @@ def run_trials(
     trials: int,
     episode_length: int,
     *,
-    seed: int = 1000,
+    seed: int = FIRST_EVAL_SEED,
     prompt: Callable[[str], str] = input,
     realtime: bool | None = None,
 ) -> list[Trial]:
