@@ -1,4 +1,4 @@
-"""The paper's shallow ConvNet and MLP head: shapes and exact parameter counts."""
+"""The paper's shallow ConvNet: shapes and exact parameter counts."""
 
 from __future__ import annotations
 
@@ -6,8 +6,7 @@ import pytest
 import torch
 from torch import nn
 
-from lfs_lerobot.encoders.convnet import ConvNetEncoder
-from lfs_lerobot.policies.lfs.modeling_lfs import mlp_head
+from lfs_lerobot.policies.lfs.modeling_lfs import ConvNetEncoder
 
 
 def n_params(module: nn.Module) -> int:
@@ -16,10 +15,6 @@ def n_params(module: nn.Module) -> int:
 
 def conv_bn_params(c_in: int, c_out: int) -> int:
     return (c_in * 3 * 3 + 1) * c_out + 2 * c_out  # Conv2d(3x3) weight + bias, BatchNorm2d weight + bias
-
-
-def linear_params(d_in: int, d_out: int) -> int:
-    return (d_in + 1) * d_out
 
 
 def test_encoder_at_224_gives_32x7x7():
@@ -44,15 +39,3 @@ def test_encoder_output_side(size, side):
     encoder = ConvNetEncoder(size)
     assert encoder.out_dim == 32 * side * side
     assert encoder(torch.rand(1, 3, size, size)).shape == (1, encoder.out_dim)
-
-
-@pytest.mark.parametrize("action_dim", [1, 6, 24])
-def test_head_structure_and_parameter_count(action_dim):
-    head = mlp_head(3 * 1568, 256, 3, action_dim)
-    kinds = [type(m) for m in head]
-    assert kinds == [nn.Linear, nn.ReLU] * 3 + [nn.Linear]
-    assert [(m.in_features, m.out_features) for m in head if isinstance(m, nn.Linear)] == [
-        (4704, 256), (256, 256), (256, 256), (256, action_dim)]
-    expected = linear_params(3 * 1568, 256) + 2 * linear_params(256, 256) + linear_params(256, action_dim)
-    assert n_params(head) == expected
-    assert head(torch.rand(2, 4704)).shape == (2, action_dim)

@@ -5,17 +5,16 @@
 - `<name>_ft_aug`: finetuned with random shift (12 px at 256).
 
 Image pipeline: [training, `_ft_aug`: random shift] -> resize 256 -> center crop 224 -> ImageNet mean/std
--> encoder, per frame -> Flare fusion -> BatchNorm1d -> the LfS MLP head. Images only, as the LfS presets.
+-> encoder, per frame -> Flare fusion -> BatchNorm1d -> the frame-stack MLP head. Images only, as LfS.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
 
 from lerobot.configs import PreTrainedConfig
 
-from lfs_lerobot.policies.lfs.configuration_lfs import FrameStackConfig
+from lfs_lerobot.policies.frame_stack.configuration_frame_stack import FrameStackConfig
 
 ENCODER_NAMES = ("pvr", "mvp", "r3m")
 
@@ -24,19 +23,26 @@ ENCODER_NAMES = ("pvr", "mvp", "r3m")
 class PretrainedEncoderConfig(FrameStackConfig):
     """Shared by the nine types below; not a type itself."""
 
-    valid_augmentations: ClassVar[tuple[str, ...]] = ("none", "shift")
+    # The pre-trained representation: "pvr", "mvp" or "r3m" (set by each type).
     encoder: str = "r3m"
+    # Train the encoder with BC (the `_ft` types) instead of keeping it frozen.
     finetune: bool = False
     # A local checkpoint in the published format (PVR fused: a folder of its three files); None downloads
     # it. A policy loaded from its own checkpoint never reads this: model.safetensors holds the encoder.
     encoder_weights: str | None = None
-    random_weights: bool = False  # explicit opt-in to an untrained encoder; recorded in config.json
-    pvr_fused: bool = False  # PVR: concat layer-3 / layer-4 compressed features with conv5 (6262-d)
+    # Explicit opt-in to an untrained encoder; recorded in config.json.
+    random_weights: bool = False
+    # PVR: concatenate the layer-3 and layer-4 compressed features with conv5 (6262-d, three files).
+    pvr_fused: bool = False
+    # Resize the short side to this many pixels, before the center crop.
     resize_size: int = 256
+    # Center crop side fed to the encoder (after the resize; ImageNet mean/std follow).
     crop_size: int = 224
     # Frozen encoders: embed every dataset frame once, train the head on the stored features.
     feature_cache: bool = True
-    feature_cache_dir: str | None = None  # None: $HF_LEROBOT_HOME/lfs/feature_cache
+    # Where feature caches live; None: $HF_LEROBOT_HOME/lfs/feature_cache.
+    feature_cache_dir: str | None = None
+    # Frames per encoder forward while building the cache.
     feature_cache_batch_size: int = 64
 
     def __post_init__(self):

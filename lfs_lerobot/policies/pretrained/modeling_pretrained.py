@@ -1,5 +1,5 @@
-"""BC policies on pre-trained encoders (PVR, MVP, R3M), frozen or finetuned, sharing the LfS frame-stack
-policy (Flare fusion, MLP head, eval frame history) with a BatchNorm1d at the head input, as the paper.
+"""BC policies on pre-trained encoders (PVR, MVP, R3M), frozen or finetuned, on the frame-stack policy
+they share with LfS (Flare fusion, MLP head, eval frame history), with a BatchNorm1d at the head input.
 
 Self-contained checkpoints: the encoder is a submodule, so its weights are saved in model.safetensors and
 `from_pretrained` rebuilds the architecture without reading `encoder_weights` (then loads strictly).
@@ -16,7 +16,7 @@ import torch
 
 from lfs_lerobot.encoders.pretrained import PretrainedEncoder
 from lfs_lerobot.encoders.weights import state_sha256
-from lfs_lerobot.policies.lfs.modeling_lfs import FrameStackPolicy
+from lfs_lerobot.policies.frame_stack.modeling_frame_stack import FrameStackPolicy
 from lfs_lerobot.policies.pretrained.configuration_pretrained import (
     MvpConfig,
     MvpFtAugConfig,

@@ -1,0 +1,86 @@
+"""The config base of the frame-stack policies (LfS and the pre-trained encoders): the shared defaults."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+from lerobot.configs import NormalizationMode, PreTrainedConfig
+from lerobot.optim import AdamConfig
+
+
+@dataclass
+class FrameStackConfig(PreTrainedConfig):
+    """Fields and LeRobot hooks shared by every frame-stack BC policy here. Not a policy type itself."""
+
+    # The augmentations this family implements (the base: none, or the random shift).
+    valid_augmentations: ClassVar[tuple[str, ...]] = ("none", "shift")
+    # Frames per sample, oldest first, fused Flare-style in feature space.
+    n_obs_steps: int = 3
+    # The camera to use: "observation.images.<name>" or "<name>"; None: the first (often only) one.
+    image_key: str | None = None
+    # Training-time augmentation; every one but "none" starts with the random shift.
+    augmentation: str = "none"
+    # Random shift: replicate-pad by this fraction of the side, then crop back (12 px at 256).
+    shift_pad_fraction: float = 12 / 256
+    # Width of each hidden layer of the MLP head.
+    hidden_dim: int = 256
+    # Hidden layers of the MLP head (Linear -> ReLU each), before its output Linear.
+    num_hidden_layers: int = 3
+    # Concatenate observation.state to the fused features (off in the paper: images only).
+    use_state: bool = False
+    # Adam learning rate (no weight decay, no gradient clipping: the paper's).
+    lr: float = 1e-3
+    # The paper regresses raw actions (already in [-1, 1]) and feeds pixels in [0, 1].
+    normalization_mapping: dict[str, NormalizationMode] = field(
+        default_factory=lambda: {
+            "VISUAL": NormalizationMode.IDENTITY,
+            "STATE": NormalizationMode.MEAN_STD,
+            "ACTION": NormalizationMode.IDENTITY,
+        }
+    )
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.augmentation not in self.valid_augmentations:
+            valid = ", ".join(self.valid_augmentations)
+            raise ValueError(f"Unknown augmentation '{self.augmentation}'. Valid: {valid}.")
+
+    @property
+    def observation_delta_indices(self) -> list[int] | None:
+        return list(range(1 - self.n_obs_steps, 1))
+
+    @property
+    def action_delta_indices(self) -> None:
+        return None
+
+    @property
+    def reward_delta_indices(self) -> None:
+        return None
+
+    def get_optimizer_preset(self) -> AdamConfig:
+        # A huge norm keeps LeRobot's gradient clipping inert: the paper clips none.
+        return AdamConfig(lr=self.lr, weight_decay=0.0, grad_clip_norm=1e6)
+
+    def get_scheduler_preset(self) -> None:
+        return None
+
+    @property
+    def camera_key(self) -> str:
+        keys = list(self.image_features)
+        if not keys:
+            raise ValueError("These policies need at least one image feature (observation.images.<camera>).")
+        if self.image_key is None:
+            return keys[0]
+        key = self.image_key
+        if not key.startswith("observation."):
+            key = f"observation.images.{key}"
+        if key not in keys:
+            available = ", ".join(keys)
+            raise ValueError(f"image_key '{self.image_key}' is not an input image; available: {available}.")
+        return key
+
+    def validate_features(self) -> None:
+        _ = self.camera_key
+        if self.use_state and self.robot_state_feature is None:
+            raise ValueError("use_state=true needs an observation.state feature in the dataset.")
