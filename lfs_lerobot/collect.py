@@ -199,6 +199,7 @@ def _state_names(env: gym.Env) -> list[str] | None:
 
 
 def _build_dataset(plan: CollectionPlan, summaries: list[dict[str, Any]], oracle_info: dict) -> None:
+    # deferred: the dataset writer (about a second), which the spawned rollout workers never need
     import av
     import datasets
     from lerobot.datasets import LeRobotDataset

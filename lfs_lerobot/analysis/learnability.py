@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from lerobot.datasets import LeRobotDataset
 from torch import nn
 from tqdm import tqdm
 
@@ -42,8 +43,6 @@ class StateBcResult:
 
 def load_state_action(root: Path) -> tuple[np.ndarray, np.ndarray]:
     """(states, actions) of every frame, read from the dataset's parquet files (no video decoding)."""
-    from lerobot.datasets import LeRobotDataset  # deferred: heavy (datasets, video decoders), load time only
-
     dataset = LeRobotDataset("lfs/state_bc", root=root)
     if ENV_STATE not in dataset.meta.features:
         raise ValueError(f"{root} has no {ENV_STATE} feature: collect it again with this version of "

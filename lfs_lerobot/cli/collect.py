@@ -29,7 +29,7 @@ COMMAND = Command(
 
 
 def run(values: dict[str, str], passthrough: list[str]) -> int:
-    from lfs_lerobot.collect import CollectionPlan, collect
+    from lfs_lerobot.collect import CollectionPlan, collect  # deferred: simulators and torch, not for --help
 
     name = values["dataset"]
     preset = load_preset("dataset", name)

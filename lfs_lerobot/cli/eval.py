@@ -7,12 +7,23 @@ import json
 from pathlib import Path
 
 import draccus
+from lerobot.envs.configs import EnvConfig
+from lerobot.robots.utils import make_robot_from_config
 
 from lfs_lerobot.cli.args import Command, as_int, flag_value
 from lfs_lerobot.cli.resolve import resolve_dataset
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.presets import PresetError
 from lfs_lerobot.protocol import FIRST_EVAL_SEED, ProtocolConfig, lerobot_eval_flags
+from lfs_lerobot.robot.evaluate import (
+    PolicyAgent,
+    ScriptedAgent,
+    format_table,
+    run_trials,
+    summarize,
+    write_report,
+)
+from lfs_lerobot.robot.robot_preset import make_robot_config, robot_fields
 
 COMMAND = Command(
     name="eval",
@@ -67,8 +78,6 @@ def recorded_env(values: dict[str, str], model_dir: Path) -> dict:
         raise PresetError(f"{model_dir} does not say which env it was trained with (a dataset recorded on "
                           "the real arm has no simulator); pass dataset=<preset>, or evaluate on the robot: "
                           f"`lerobot eval policy={model_dir} robot=xarm7 task=reach|pick`.")
-    from lerobot.envs.configs import EnvConfig
-
     return draccus.decode(EnvConfig, env).recorded_settings()
 
 
@@ -92,16 +101,6 @@ def lerobot_eval_args(values: dict[str, str]) -> list[str]:
 
 def run_on_robot(values: dict[str, str]) -> int:
     """N trials on the arm or the twin (lfs_lerobot/robot/evaluate.py); results JSON in the run folder."""
-    from lfs_lerobot.robot.evaluate import (
-        PolicyAgent,
-        ScriptedAgent,
-        format_table,
-        run_trials,
-        summarize,
-        write_report,
-    )
-    from lfs_lerobot.robot.robot_preset import make_robot_config, robot_fields
-
     if "task" not in values:
         raise PresetError("robot= needs task=reach or task=pick.")
     trials = as_int(values, "trials", 20)
@@ -125,8 +124,6 @@ def run_on_robot(values: dict[str, str]) -> int:
     default_dir = Path("runs/scripted") if scripted else run_folder(model_dir)
     name = f"robot_eval_{values['robot']}_{values['task']}.json"
     output = Path(values.get("output_dir", default_dir)) / name
-    from lerobot.robots.utils import make_robot_from_config
-
     robot = make_robot_from_config(config)
     robot.connect()
     try:

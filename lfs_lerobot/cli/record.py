@@ -19,6 +19,8 @@ from lfs_lerobot.cli.resolve import default_root, env_settings
 from lfs_lerobot.dataset_meta import recorded_episodes
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.presets import PresetError, load_preset
+from lfs_lerobot.robot.features import TASK_DESCRIPTIONS
+from lfs_lerobot.robot.robot_preset import robot_fields, robot_flags
 
 TELEOPS = ("keyboard_ee", "gamepad", "spacemouse", "scripted")
 
@@ -52,8 +54,6 @@ class RecordPlan:
         except PresetError:
             raise PresetError(f"task={task}: valid tasks are reach, pick.") from None
         options = preset.get("record", {})
-        from lfs_lerobot.robot.robot_preset import robot_fields
-
         self.robot = values.get("robot", options.get("robot", "xarm7_sim"))
         self.env = env_settings(self.dataset, values)
         overrides: dict[str, Any] = {"image_size": self.env["image_size"]}
@@ -88,9 +88,6 @@ class RecordPlan:
             )
 
     def lerobot_record_args(self) -> list[str]:
-        from lfs_lerobot.robot.features import TASK_DESCRIPTIONS
-        from lfs_lerobot.robot.robot_preset import robot_flags
-
         fields = dict(self.fields)
         resume = bool(self.existing)
         if self.twin:  # new scenes on resume, not the saved episodes' scenes again
@@ -120,7 +117,7 @@ class RecordPlan:
 
 
 def write_metadata(plan: RecordPlan) -> dict[str, Any]:
-    from lerobot.datasets import LeRobotDatasetMetadata
+    from lerobot.datasets import LeRobotDatasetMetadata  # deferred: heavy (a second), after recording only
 
     meta = LeRobotDatasetMetadata(plan.repo_id, root=plan.root)
     lengths = [int(n) for n in meta.episodes["length"]]

@@ -33,6 +33,7 @@ COMMAND = Command(
 
 @contextmanager
 def viewer(values: dict[str, str], application_id: str) -> Iterator:
+    # deferred, here and in run(): Rerun, torch and LeRobot's datasets take seconds; --help needs none
     import rerun as rr
 
     from lfs_lerobot.viz.dataset import rrd_file
@@ -61,26 +62,10 @@ def viewer(values: dict[str, str], application_id: str) -> Iterator:
     stream.flush()
 
 
-def augmentation_of(policy_preset: str, dataset):
-    """The preset policy's own training-time augmentation (shift etc., then its crop)."""
-    import torch
-    from lerobot.policies.factory import get_policy_class, make_policy_config
-    from lerobot.utils.feature_utils import dataset_to_policy_features
-
-    policy_fields = load_preset("policy", policy_preset)["policy"]
-    config = make_policy_config(policy_fields.pop("type"), device="cpu", push_to_hub=False, **policy_fields)
-    features = dataset_to_policy_features(dataset.meta.features)
-    config.input_features = {k: f for k, f in features.items() if k.startswith("observation.")}
-    config.output_features = {"action": features["action"]}
-    policy = get_policy_class(config.type)(config).train()
-    torch.manual_seed(0)
-    return policy.augment, config.n_obs_steps
-
-
 def run(values: dict[str, str], passthrough: list[str]) -> int:
     from lerobot.datasets import LeRobotDataset
 
-    from lfs_lerobot.viz.dataset import log_augmentation_preview, log_dataset_episode
+    from lfs_lerobot.viz.dataset import log_augmentation_preview, log_dataset_episode, training_augmentation
 
     ref = resolve_dataset(values)
     dataset = LeRobotDataset(ref.repo_id, root=ref.root)
@@ -90,10 +75,8 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
         raise PresetError(f"episode={episode}: the dataset has episodes 0..{last}.")
     with viewer(values, f"{ref.repo_id}/episode_{episode}") as stream:
         if "augment" in values:
-            import torch
-
-            augment, n_obs_steps = augmentation_of(values["augment"], dataset)
-            torch.manual_seed(as_int(values, "seed", 0))
+            policy_fields = load_preset("policy", values["augment"])["policy"]
+            augment, n_obs_steps = training_augmentation(policy_fields, dataset, as_int(values, "seed", 0))
             log_augmentation_preview(dataset, episode, augment, stream, n_obs_steps=n_obs_steps)
         else:
             summary = log_dataset_episode(dataset, episode, stream)

@@ -60,7 +60,7 @@ class AdroitEnv(gym.Env):
         image_size: int = 256,
         render_mode: str = "rgb_array",
     ):
-        import gymnasium_robotics  # noqa: F401  (registers the Adroit ids)
+        import gymnasium_robotics  # noqa: F401  (registers the Adroit ids; deferred: loads MuJoCo)
 
         spec = adroit_task(task)
         self._task = spec
@@ -101,7 +101,7 @@ class AdroitEnv(gym.Env):
         if not self.cameras:
             return {}
         if self._renderer is None:
-            import mujoco
+            import mujoco  # deferred: the simulator, only when rendering
 
             self._renderer = mujoco.Renderer(self.model, self.image_size, self.image_size)
         frames = {}

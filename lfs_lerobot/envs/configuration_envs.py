@@ -14,8 +14,8 @@ from lerobot.configs import FeatureType, PolicyFeature
 from lerobot.envs.configs import EnvConfig
 from lerobot.utils.constants import ACTION, OBS_IMAGES, OBS_STATE
 
-from lfs_lerobot.envs.adroit import adroit_fps, adroit_task
-from lfs_lerobot.envs.dmc import dmc_fps, dmc_task
+from lfs_lerobot.envs.adroit import AdroitEnv, adroit_fps, adroit_task
+from lfs_lerobot.envs.dmc import DmcEnv, dmc_fps, dmc_task
 
 DMC_GYM_ID = "lfs_lerobot/dmc-v0"
 ADROIT_GYM_ID = "lfs_lerobot/adroit-v0"
@@ -27,20 +27,16 @@ if ADROIT_GYM_ID not in gym.registry:
 
 
 def make_dmc_env(rerun_path: str | None = None, **kwargs) -> gym.Env:
-    from lfs_lerobot.envs.dmc import DmcEnv
-
     return _with_recorder(DmcEnv(**kwargs), rerun_path)
 
 
 def make_adroit_env(rerun_path: str | None = None, **kwargs) -> gym.Env:
-    from lfs_lerobot.envs.adroit import AdroitEnv
-
     return _with_recorder(AdroitEnv(**kwargs), rerun_path)
 
 
 def _with_recorder(env: gym.Env, rerun_path: str | None) -> gym.Env:
     if rerun_path:
-        from lfs_lerobot.viz.rollout import RerunRolloutRecorder
+        from lfs_lerobot.viz.rollout import RerunRolloutRecorder  # deferred: Rerun, only when recording
 
         env = RerunRolloutRecorder(env, rerun_path)
     return env

@@ -59,7 +59,7 @@ class DmcEnv(gym.Env):
         action_repeat: int = 2,
         render_mode: str = "rgb_array",
     ):
-        from dm_control import suite
+        from dm_control import suite  # deferred: the simulator, only when an env is built (not its config)
 
         spec = dmc_task(task)
         self.task_name = task

@@ -17,9 +17,12 @@ from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
+import torch
+from lerobot.configs.policies import PreTrainedConfig
 
 from lfs_lerobot.protocol import FIRST_EVAL_SEED
 from lfs_lerobot.robot.features import STATE_KEYS, TASK_DESCRIPTIONS, action_keys
+from lfs_lerobot.robot.sim.expert import ScriptedExpert
 
 
 class Agent(Protocol):
@@ -31,8 +34,7 @@ class PolicyAgent:
     """A LeRobot policy checkpoint with its saved processors, acting on Robot observations."""
 
     def __init__(self, model_dir: Path, task: str, camera: str, device: str | None = None):
-        import torch
-        from lerobot.configs.policies import PreTrainedConfig
+        # deferred: LeRobot's policy factory (about a second), for policy agents only
         from lerobot.policies.factory import get_policy_class, make_pre_post_processors
 
         config = PreTrainedConfig.from_pretrained(model_dir)
@@ -67,8 +69,7 @@ class PolicyAgent:
         self.postprocessor.reset()
 
     def act(self, observation: dict[str, Any]) -> dict[str, float]:
-        import torch
-        from lerobot.policies.utils import prepare_observation_for_inference
+        from lerobot.policies.utils import prepare_observation_for_inference  # deferred, as the factory
 
         frame = {
             self.image_key: observation[self.camera],
@@ -85,8 +86,6 @@ class ScriptedAgent:
     """The twin's privileged demonstrator (what `teleop=scripted` records), for its success rate."""
 
     def __init__(self, twin, noise: float = 0.1, seed: int = 0):
-        from lfs_lerobot.robot.sim.expert import ScriptedExpert
-
         self.twin, self.expert = twin, ScriptedExpert(noise=noise, seed=seed)
 
     def reset(self) -> None:

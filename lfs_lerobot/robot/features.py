@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from typing import Literal
 
+import cv2
 import numpy as np
 
 TASKS = ("reach", "pick")
@@ -68,8 +69,6 @@ def action_deltas(action: dict, task: str) -> tuple[np.ndarray, float | None]:
 
 def square_image(image: np.ndarray, size: int) -> np.ndarray:
     """Center-crop a camera frame to a square and resize it to `size` (what the policies see)."""
-    import cv2
-
     h, w = image.shape[:2]
     side = min(h, w)
     top, left = (h - side) // 2, (w - side) // 2

@@ -5,6 +5,11 @@ from __future__ import annotations
 import json
 from typing import Any
 
+import draccus
+from lerobot.robots.config import RobotConfig
+
+import lfs_lerobot.robot.configuration_xarm  # noqa: F401  (registers xarm / xarm_sim)
+from lfs_lerobot.cli.args import flag_value
 from lfs_lerobot.presets import PresetError, load_preset, preset_names
 from lfs_lerobot.robot.features import TASKS
 
@@ -25,8 +30,6 @@ def robot_fields(name: str, task: str, overrides: dict[str, Any] | None = None) 
 
 
 def robot_flags(fields: dict[str, Any]) -> list[str]:
-    from lfs_lerobot.cli.args import flag_value
-
     def value(v: Any) -> str:
         return json.dumps(v) if isinstance(v, dict) else flag_value(v)  # draccus reads JSON as YAML
 
@@ -35,11 +38,6 @@ def robot_flags(fields: dict[str, Any]) -> list[str]:
 
 def make_robot_config(fields: dict[str, Any]):
     """The RobotConfig the same fields give on lerobot-record's command line."""
-    import draccus
-    from lerobot.robots.config import RobotConfig
-
-    import lfs_lerobot.robot.configuration_xarm  # noqa: F401  (registers xarm / xarm_sim)
-
     try:
         return draccus.decode(RobotConfig, fields)
     except Exception as error:

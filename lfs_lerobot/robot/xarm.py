@@ -14,6 +14,7 @@ import logging
 from typing import Any
 
 import numpy as np
+from lerobot.cameras.utils import make_cameras_from_configs
 
 from lfs_lerobot.robot.base import XarmRobotBase
 from lfs_lerobot.robot.configuration_xarm import XarmConfig
@@ -40,7 +41,7 @@ class XarmFault(RuntimeError):
 def make_xarm_api(ip: str):
     """The SDK boundary (tests replace this function with a fake)."""
     try:
-        from xarm.wrapper import XArmAPI
+        from xarm.wrapper import XArmAPI  # deferred: the arm's SDK, only when it connects
     except ImportError as error:
         raise ImportError(MISSING_SDK) from error
     return XArmAPI(ip, is_radian=False)
@@ -66,8 +67,6 @@ class Xarm(XarmRobotBase):
 
     def __init__(self, config: XarmConfig):
         super().__init__(config)
-        from lerobot.cameras.utils import make_cameras_from_configs
-
         self.config = config
         self.limits = config.safety_limits()
         self.cameras = make_cameras_from_configs(config.cameras)

@@ -14,7 +14,9 @@ import rerun as rr
 import rerun.blueprint as rrb
 import torch
 from lerobot.datasets import LeRobotDataset
+from lerobot.policies.factory import get_policy_class, make_policy_config
 from lerobot.utils.constants import ACTION, DONE, OBS_IMAGES, OBS_STATE, REWARD, SUCCESS
+from lerobot.utils.feature_utils import dataset_to_policy_features
 from torch.utils.data import DataLoader, Subset
 
 from lfs_lerobot.dataset_meta import read_metadata
@@ -161,3 +163,17 @@ def log_augmentation_preview(
             stream.log(f"augmented/{cam}", rr.Image(to_hwc_uint8(out)))
         frames += 1
     return {"episode": episode, "frames": frames, "cameras": [camera_name(key) for key in cams]}
+
+
+def training_augmentation(policy_fields: dict[str, Any], dataset: LeRobotDataset,
+                          seed: int = 0) -> tuple[Callable[[torch.Tensor], torch.Tensor], int]:
+    """A policy preset's own training-time augmentation (shift etc., then its crop) and its stack length;
+    torch's generator is seeded with `seed` afterwards, so the preview is reproducible."""
+    fields_ = dict(policy_fields)
+    config = make_policy_config(fields_.pop("type"), device="cpu", push_to_hub=False, **fields_)
+    features = dataset_to_policy_features(dataset.meta.features)
+    config.input_features = {k: f for k, f in features.items() if k.startswith("observation.")}
+    config.output_features = {"action": features["action"]}
+    policy = get_policy_class(config.type)(config).train()
+    torch.manual_seed(seed)
+    return policy.augment, config.n_obs_steps

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import torch
+from lerobot.datasets import LeRobotDataset
 from safetensors.torch import load_file, save_file
 from torch import nn
 from tqdm import tqdm
@@ -100,8 +101,6 @@ def _read(folder: Path, fields: dict[str, Any], frames: int) -> torch.Tensor | N
 @torch.no_grad()
 def embed_dataset(meta, camera: str, encoder: nn.Module, batch_size: int) -> torch.Tensor:
     """Every frame of `camera`, in frame-index order, through `encoder` (kept in eval mode)."""
-    from lerobot.datasets import LeRobotDataset
-
     dataset = LeRobotDataset(meta.repo_id, root=meta.root)  # current frame only, every episode
     loader = torch.utils.data.DataLoader(dataset, batch_size=batch_size, shuffle=False, num_workers=0)
     device = next(encoder.parameters()).device

@@ -14,6 +14,8 @@ from lerobot.utils.constants import OBS_STATE
 
 from lfs_lerobot.envs.configuration_envs import LfsEnvConfig
 from lfs_lerobot.robot.features import STATE_KEYS, action_keys
+from lfs_lerobot.robot.robot_preset import robot_fields
+from lfs_lerobot.robot.sim.env import XarmSimEnv
 
 XARM_SIM_GYM_ID = "lfs_lerobot/xarm_sim-v0"
 
@@ -22,11 +24,9 @@ if XARM_SIM_GYM_ID not in gym.registry:
 
 
 def make_xarm_sim_env(rerun_path: str | None = None, **kwargs) -> gym.Env:
-    from lfs_lerobot.robot.sim.env import XarmSimEnv
-
     env = XarmSimEnv(**kwargs)
     if rerun_path:
-        from lfs_lerobot.viz.rollout import RerunRolloutRecorder
+        from lfs_lerobot.viz.rollout import RerunRolloutRecorder  # deferred: Rerun, only when recording
 
         env = RerunRolloutRecorder(env, rerun_path)
     return env
@@ -42,8 +42,6 @@ class LfsXarmSimEnvConfig(LfsEnvConfig):
     robot: str = "xarm7_sim"  # the robot preset holding the twin's settings
 
     def __post_init__(self):
-        from lfs_lerobot.robot.robot_preset import robot_fields
-
         fields_ = robot_fields(self.robot, self.task)
         if fields_["type"] != "xarm_sim":
             raise ValueError(

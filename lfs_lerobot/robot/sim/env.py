@@ -12,6 +12,8 @@ import gymnasium as gym
 import numpy as np
 
 from lfs_lerobot.robot.features import STATE_KEYS, TASK_DESCRIPTIONS, action_keys
+from lfs_lerobot.robot.robot_preset import make_robot_config, robot_fields
+from lfs_lerobot.robot.sim.robot import XarmSim
 
 
 class XarmSimEnv(gym.Env):
@@ -26,9 +28,6 @@ class XarmSimEnv(gym.Env):
         robot: str = "xarm7_sim",
         render_mode: str = "rgb_array",
     ):
-        from lfs_lerobot.robot.robot_preset import make_robot_config, robot_fields
-        from lfs_lerobot.robot.sim.robot import XarmSim
-
         config = make_robot_config(
             robot_fields(robot, task, {"image_size": int(image_size), "episode_length": int(episode_length)})
         )

@@ -56,7 +56,7 @@ class XarmSim(XarmRobotBase):
         pass
 
     def connect(self, calibrate: bool = True) -> None:
-        from lfs_lerobot.robot.sim.world import XarmWorld
+        from lfs_lerobot.robot.sim.world import XarmWorld  # deferred: MuJoCo, only when the twin connects
 
         self.world = XarmWorld(self.config.task, self.config.image_size, "front", 1.0 / self.config.fps)
         _ACTIVE.append(self)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from lfs_lerobot.robot.sim.expert import ScriptedExpert
+from lfs_lerobot.robot.sim.robot import active_twin
 from lfs_lerobot.robot.teleop.base import EndEffectorTeleop
 from lfs_lerobot.robot.teleop.configuration_teleop import ScriptedTeleopConfig
 
@@ -23,13 +25,9 @@ class ScriptedTeleop(EndEffectorTeleop):
         return self.expert is not None
 
     def connect(self, calibrate: bool = True) -> None:
-        from lfs_lerobot.robot.sim.expert import ScriptedExpert
-
         self.expert = ScriptedExpert(self.config.noise, self.config.gain, self.config.seed)
 
     def get_action(self) -> dict[str, Any]:
-        from lfs_lerobot.robot.sim.robot import active_twin
-
         twin = active_twin()  # connected after the teleop (lerobot-record's order), so looked up here
         if twin.episode_index != self._episode:  # the twin started a new scene
             self._episode = twin.episode_index

@@ -51,7 +51,7 @@ class SpaceMouse(EndEffectorTeleop):
 
     def connect(self, calibrate: bool = True) -> None:
         try:
-            import pyspacemouse
+            import pyspacemouse  # deferred: the optional SpaceMouse library (extra `spacemouse`)
         except ImportError as error:
             raise ImportError(MISSING_SDK) from error
         device = pyspacemouse.open(device=self.config.device) if self.config.device else pyspacemouse.open()
