@@ -221,7 +221,7 @@ def _build_dataset(plan: CollectionPlan, summaries: list[dict[str, Any]], oracle
         repo_id=f"lfs/{plan.preset}", fps=env_cfg.fps,
         features=dataset_features(env_cfg, action_names, state_names, env_state_size),
         root=building, robot_type=f"{env_cfg.type}_{env_cfg.task}", use_videos=True,
-        streaming_encoding=True,  # frames go straight to the encoder: no PNG round trip (2.4x faster)
+        streaming_encoding=True,  # frames go straight to the encoder, with no PNG round trip
     )
     staging = _staging_dir(plan.root)
     for slot in tqdm(range(plan.episodes), desc="writing dataset", unit="episode"):

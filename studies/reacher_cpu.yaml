@@ -1,5 +1,5 @@
 # lfs vs lfs_aug at a CPU-sized scale on reacher-easy, where the paper's gap is large (261 -> 657).
-description: "lfs vs lfs_aug on DMC reacher-easy: 84 px, 20 demos, 3 seeds, about 10 min per run on 2 cores"
+description: "lfs vs lfs_aug on DMC reacher-easy at a CPU-sized scale: 84 px, 20 demos, 3 seeds"
 dataset: dmc_reacher_easy
 collect:                  # keys of `lerobot collect`
   episodes: 20

@@ -23,7 +23,7 @@ from lfs_lerobot.oracles.factory import make_oracle
 from lfs_lerobot.protocol import FIRST_EVAL_SEED
 
 ENV_STATE = "observation.environment_state"
-BC_STEPS = 10_000  # at 3000, walker-walk's SAC demos cloned to 61% of the oracle, at 10000 to 82%
+BC_STEPS = 10_000  # fewer under-fit the SAC demos (docs/results/oracles.md)
 
 
 @dataclass

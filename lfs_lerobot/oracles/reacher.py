@@ -2,12 +2,9 @@
 
 Analytic two-link inverse kinematics gives the joint angles that put the fingertip on the target;
 a joint-space PD drives the arm there: a = clip(kp * (q_target - q) - kd * qvel). Low gains keep
-the actions smooth, which is what makes its demonstrations clone (state-BC 92% of the oracle at
-kp 3, 89% at kp 5, 82% at kp 10).
-
-It replaced a Jacobian-transpose PD on the fingertip (kp 200, kd 0.3), whose saturated torques fell
-into limit cycles when the target was near the base: over seeds 1000-1099 that one returned 955.1
-(lowest 331.0), this one 983.9 (lowest 967.0); `bench/oracle_returns.py dmc_reacher_easy` measures it.
+the actions smooth, which is what makes its demonstrations clone. Joint-space control, unlike a
+Jacobian-transpose PD on the fingertip, does not saturate into limit cycles near the base.
+The measured comparisons: docs/results/oracles.md.
 """
 
 from __future__ import annotations
@@ -41,8 +38,7 @@ def joint_target(physics, q: np.ndarray) -> np.ndarray:
     """Shoulder and wrist angles that put the fingertip on the target, the wrist bent as in `q`.
 
     Keeping the wrist's bend (elbow-up or -down, the sign of its angle) makes the target a simple
-    function of the state, which clones better than choosing the nearer of the two solutions
-    (state-BC on 20 DART demos: 89% of the oracle against 84% at kp 5, 82% against 78% at kp 10).
+    function of the state, which clones better than choosing the nearer of the two solutions.
     """
     upper = physics.named.model.body_pos["hand", 0]  # shoulder -> wrist
     lower = physics.named.model.body_pos["finger", 0]  # wrist -> fingertip
