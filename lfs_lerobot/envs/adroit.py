@@ -78,7 +78,7 @@ class AdroitEnv(gym.Env):
         self.state_names = [self._env.model.joint(i).name for i in range(spec.hand_dofs)]
         image_space = gym.spaces.Box(0, 255, (self.image_size, self.image_size, 3), dtype=np.uint8)
         self.observation_space = gym.spaces.Dict({
-            "pixels": gym.spaces.Dict({cam: image_space for cam in self.cameras}),
+            "pixels": gym.spaces.Dict(dict.fromkeys(self.cameras, image_space)),
             "agent_pos": gym.spaces.Box(-np.inf, np.inf, (spec.hand_dofs,), dtype=np.float32),
         })
         self._renderer = None  # one mujoco.Renderer for every camera and step, made on first use

@@ -77,7 +77,7 @@ class DmcEnv(gym.Env):
         )
         image_space = gym.spaces.Box(0, 255, (self.image_size, self.image_size, 3), dtype=np.uint8)
         self.observation_space = gym.spaces.Dict(
-            {"pixels": gym.spaces.Dict({cam: image_space for cam in self.cameras})}
+            {"pixels": gym.spaces.Dict(dict.fromkeys(self.cameras, image_space))}
         )
         self._last_obs: dict | None = None
 

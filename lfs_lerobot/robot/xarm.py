@@ -34,7 +34,7 @@ MISSING_SDK = (
 )
 
 
-class XarmFault(RuntimeError):
+class XarmFault(RuntimeError):  # noqa: N818  (the arm's own word: a fault the controller reports)
     """The arm reported an error (or an SDK call failed); the arm has been stopped."""
 
 

@@ -40,7 +40,7 @@ def test_frozen_r3m_with_feature_cache_round_trip(tmp_path, tiny_reacher_dataset
     assert config["type"] == "r3m" and config["encoder_weights"] == str(weights)
     assert config["random_weights"] is False
     with safe_open(model / "model.safetensors", "pt") as f:
-        assert "encoder.backbone.conv1.weight" in f.keys()
+        assert "encoder.backbone.conv1.weight" in f.keys()  # noqa: SIM118  (a safe_open handle has no `in`)
     weights.unlink()  # self-contained: lerobot-eval builds the policy from the checkpoint alone
     assert evaluate(run_dir, tmp_path / "eval") == 1
 

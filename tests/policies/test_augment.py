@@ -18,7 +18,7 @@ from lfs_lerobot.policies.augment import (
     random_shift,
 )
 
-JITTER = dict(brightness=0.4, contrast=0.4, saturation=0.4, hue=0.5)
+JITTER = {"brightness": 0.4, "contrast": 0.4, "saturation": 0.4, "hue": 0.5}
 
 
 def manual_shift(image: torch.Tensor, pad: int, row: int, col: int) -> torch.Tensor:
