@@ -4,6 +4,7 @@ import json
 import os
 import subprocess
 import sys
+import tomllib
 import zipfile
 from pathlib import Path
 
@@ -26,3 +27,12 @@ def test_wheel_ships_the_presets_and_finds_them(tmp_path):
         directory, names = found[kind]
         assert directory.startswith(str(tmp_path / "site")) and directory.endswith(f"_presets/{folder}")
         assert names == sorted(p.stem for p in (REPO / folder).glob("*.yaml"))
+
+
+def test_every_package_folder_is_listed_for_the_wheel():
+    """setuptools ships only the packages pyproject names: a folder not named is not in the wheel."""
+    listed = set(tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    for package in ("lfs_lerobot", "lerobot_policy_lfs"):
+        for init in (REPO / package).rglob("__init__.py"):
+            name = ".".join(init.parent.relative_to(REPO).parts)
+            assert name in listed, f"{name} is missing from [tool.setuptools] packages"

@@ -90,10 +90,7 @@ PROTOCOL_FIELDS = {f.name for f in dataclasses.fields(ProtocolConfig)}
 class Setting:
     value: Any
     source: str  # "LfsAugConfig default", "policy preset lfs_aug", "dataset preset ...", "command line"
-
-    @property
-    def is_default(self) -> bool:
-        return self.source.endswith(" default")
+    is_default: bool = False  # a dataclass default (a policy field at its default needs no flag)
 
 
 def defaults(config_class: type, own_fields_only: bool = False) -> dict[str, Any]:
@@ -181,7 +178,7 @@ class RunSettings:
 
     @staticmethod
     def _defaults(values: dict[str, Any], source: str) -> dict[str, Setting]:
-        return {k: Setting(v, source) for k, v in values.items()}
+        return {k: Setting(v, source, is_default=True) for k, v in values.items()}
 
     @staticmethod
     def _layer(section: dict[str, Setting], values: dict[str, Any], source: str) -> None:
