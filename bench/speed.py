@@ -70,7 +70,7 @@ def build_policy(policy_type: str, side: int, **overrides):
 def plain_loss(policy, batch):
     """The training loss as written before the fast path: pad-and-shift copy, crop, default layout."""
     from lfs_lerobot.policies.augment import center_crop, random_shift
-    from lfs_lerobot.policies.flare import flare_fuse
+    from lfs_lerobot.policies.frame_stack.modeling_frame_stack import flare_fuse
 
     frames = center_crop(random_shift(batch[CAMERA], policy.shift_pad), policy.crop_size).contiguous()
     b, t = frames.shape[:2]
@@ -310,9 +310,7 @@ def main() -> None:
     train = training_rows([84, 256], batch_size, repeats)
     print(train, flush=True)
     with tempfile.TemporaryDirectory() as tmp:
-        import lerobot.utils.constants
-
-        lerobot.utils.constants.HF_LEROBOT_HOME = Path(tmp) / "home"  # a cold frame cache
+        os.environ["HF_LEROBOT_HOME"] = str(Path(tmp) / "home")  # a cold frame cache
         root = make_dataset(Path(tmp) / "ds", 84, episodes=6 if args.quick else 20, length=100)
         loader = loader_rows(root, batch_size, 2 if args.quick else 8, workers=2)
     print(loader, flush=True)

@@ -10,26 +10,13 @@ env:                      # fields of the LeRobot EnvConfig `lfs_dmc` (--env.<ke
 oracle:                   # state-based SAC trained here on first use, cached by its settings (lfs_lerobot/oracles/sac.py)
   kind: sac
   task: cheetah_run
-  steps: 600000           # environment steps of training (about 2.7 h on a shared core; 400k: 755.3 over 100 episodes)
+  steps: 600000          # environment steps of training (time, shorter runs: docs/results/oracles.md)
   seed: 0
   action_repeat: 2        # must match env: (the expert is trained on the same env)
   episode_length: 500
-# The planner alternative (return 842 here, but its demos clone to 10-15% of that from the state):
-# oracle:                   # privileged planner on the true MuJoCo state (lfs_lerobot/oracles/mppi.py)
-#   kind: mppi
-#   task: cheetah_run
-#   samples: 256
-#   horizon: 30              # decisions (60 control steps, 0.6 s): a shorter horizon does not find the gait
-#   sigma: 0.6
-#   knots: 8                # noise at 8 knots, linearly interpolated: smooth gaits
-#   shaping: 0.0
-#   temperature: 0.1        # softmax(score / (temperature * std(score)))
-#   seed: 0                 # noise generator, reseeded every episode: collection is deterministic
 collect:
   episodes: 100
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)
   keep_only_successful: false
-eval:
-  episodes: 10            # the paper's DMC protocol, on fixed seeds 1000..1009
-  metric: return          # DMControl: return (Adroit: success)
+eval:                     # ProtocolConfig fields (lfs_lerobot/protocol.py) that differ from its defaults
   max_return: 1000        # normalized return = return / 1000

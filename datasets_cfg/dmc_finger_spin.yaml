@@ -8,10 +8,9 @@ env:                      # fields of the LeRobot EnvConfig `lfs_dmc` (--env.<ke
   action_repeat: 2        # as in DrQ-v2; rewards are summed over the repeat (returns stay 0-1000)
   episode_length: 500     # policy steps: 1000 simulator-control steps / action_repeat
 oracle:                   # state-based SAC trained here on first use, cached by its settings (lfs_lerobot/oracles/sac.py)
-  kind: sac               # MPPI (kind: mppi, samples 256, horizon 25, shaping 8) reached the same return
-  task: finger_spin       # (540 vs 549) but its demos are a planner's, SAC's are a policy's: cloneable
-  steps: 200000           # environment steps of training (48 min on a shared core): 764 on seeds 1000-1009
-                          # (80k steps: 549)
+  kind: sac
+  task: finger_spin
+  steps: 200000          # environment steps of training (time, shorter runs: docs/results/oracles.md)
   seed: 0
   action_repeat: 2        # must match env: (the expert is trained on the same env)
   episode_length: 500
@@ -19,7 +18,5 @@ collect:
   episodes: 100
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)
   keep_only_successful: false
-eval:
-  episodes: 10            # the paper's DMC protocol, on fixed seeds 1000..1009
-  metric: return          # DMControl: return (Adroit: success)
+eval:                     # ProtocolConfig fields (lfs_lerobot/protocol.py) that differ from its defaults
   max_return: 1000        # normalized return = return / 1000

@@ -8,9 +8,9 @@ env:                      # fields of the LeRobot EnvConfig `lfs_dmc` (--env.<ke
   action_repeat: 2        # as in DrQ-v2; rewards are summed over the repeat (returns stay 0-1000)
   episode_length: 500     # policy steps: 1000 simulator-control steps / action_repeat
 oracle:                   # state-based SAC trained here on first use, cached by its settings (lfs_lerobot/oracles/sac.py)
-  kind: sac               # MPPI (samples 32, horizon 15) reached 846: 3 of 20 episodes never stood up
+  kind: sac
   task: walker_stand
-  steps: 300000           # environment steps of training (77 min on a shared core; 150k: 966.1 over 100 episodes, one fall)
+  steps: 300000          # environment steps of training (time, shorter runs: docs/results/oracles.md)
   seed: 0
   action_repeat: 2        # must match env: (the expert is trained on the same env)
   episode_length: 500
@@ -18,7 +18,5 @@ collect:
   episodes: 100
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)
   keep_only_successful: false
-eval:
-  episodes: 10            # the paper's DMC protocol, on fixed seeds 1000..1009
-  metric: return          # DMControl: return (Adroit: success)
+eval:                     # ProtocolConfig fields (lfs_lerobot/protocol.py) that differ from its defaults
   max_return: 1000        # normalized return = return / 1000

@@ -10,26 +10,13 @@ env:                      # fields of the LeRobot EnvConfig `lfs_dmc` (--env.<ke
 oracle:                   # state-based SAC trained here on first use, cached by its settings (lfs_lerobot/oracles/sac.py)
   kind: sac
   task: walker_walk
-  steps: 300000           # environment steps of training (62 min on a shared core): 958 on seeds 1000-1009
+  steps: 300000          # environment steps of training (time, shorter runs: docs/results/oracles.md)
   seed: 0
   action_repeat: 2        # must match env: (the expert is trained on the same env)
   episode_length: 500
-# The planner alternative (return 945 here, but its demos clone to 11% of that from the state):
-# oracle:                   # privileged planner on the true MuJoCo state (lfs_lerobot/oracles/mppi.py)
-#   kind: mppi
-#   task: walker_walk
-#   samples: 32
-#   horizon: 15              # decisions (30 control steps, 0.75 s)
-#   sigma: 0.4
-#   knots: 0
-#   shaping: 0.0
-#   temperature: 0.1        # softmax(score / (temperature * std(score)))
-#   seed: 0                 # noise generator, reseeded every episode: collection is deterministic
 collect:
   episodes: 100
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)
   keep_only_successful: false
-eval:
-  episodes: 10            # the paper's DMC protocol, on fixed seeds 1000..1009
-  metric: return          # DMControl: return (Adroit: success)
+eval:                     # ProtocolConfig fields (lfs_lerobot/protocol.py) that differ from its defaults
   max_return: 1000        # normalized return = return / 1000

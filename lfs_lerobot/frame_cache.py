@@ -25,16 +25,11 @@ import torch
 from lerobot.datasets import dataset_reader
 from lerobot.datasets.video_utils import FrameTimestampError, decode_video_frames
 
-from lfs_lerobot.encoders.weights import sha256_file
+from lfs_lerobot.hashing import sha256_file
+from lfs_lerobot.paths import frame_cache_dir
 
 _opened: dict[str, tuple[np.ndarray, float]] = {}
 _lock = threading.Lock()
-
-
-def cache_dir() -> Path:
-    from lerobot.utils.constants import HF_LEROBOT_HOME
-
-    return Path(HF_LEROBOT_HOME) / "lfs" / "frame_cache"
 
 
 def _build(video_path: Path, target: Path) -> None:
@@ -60,7 +55,7 @@ def decoded_frames(video_path: str | Path) -> tuple[np.ndarray, float]:
     key = str(video_path)
     with _lock:
         if key not in _opened:
-            target = cache_dir() / f"{sha256_file(Path(video_path))}.npy"
+            target = frame_cache_dir() / f"{sha256_file(Path(video_path))}.npy"
             if not target.is_file():
                 target.parent.mkdir(parents=True, exist_ok=True)
                 _build(Path(video_path), target)

@@ -17,9 +17,7 @@ CAMERA = "observation.images.fixed"
 
 @pytest.fixture
 def cache_home(tmp_path, monkeypatch):
-    import lerobot.utils.constants
-
-    monkeypatch.setattr(lerobot.utils.constants, "HF_LEROBOT_HOME", tmp_path)
+    monkeypatch.setenv("HF_LEROBOT_HOME", str(tmp_path))
     monkeypatch.setattr(frame_cache, "_opened", {})
     monkeypatch.setattr(dataset_reader, "decode_video_frames", dataset_reader.decode_video_frames)
     return tmp_path

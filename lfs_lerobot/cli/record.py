@@ -9,15 +9,18 @@ saved episode is lost. Afterwards `meta/lfs_lerobot.json` records what `lerobot 
 
 from __future__ import annotations
 
-import json
 import shutil
 from pathlib import Path
 from typing import Any
 
+from lfs_lerobot import dataset_meta
 from lfs_lerobot.cli.args import Command, as_bool, as_int
 from lfs_lerobot.cli.resolve import default_root, env_settings
+from lfs_lerobot.dataset_meta import recorded_episodes
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.presets import PresetError, load_preset
+from lfs_lerobot.robot.features import TASK_DESCRIPTIONS
+from lfs_lerobot.robot.robot_preset import robot_fields, robot_flags
 
 TELEOPS = ("keyboard_ee", "gamepad", "spacemouse", "scripted")
 
@@ -42,12 +45,6 @@ COMMAND = Command(
 )
 
 
-def recorded_episodes(root: Path) -> int | None:
-    """Episodes saved in a LeRobot dataset folder; None when there is no dataset there."""
-    info = root / "meta" / "info.json"
-    return int(json.loads(info.read_text()).get("total_episodes", 0)) if info.is_file() else None
-
-
 class RecordPlan:
     def __init__(self, values: dict[str, str]):
         task = values["task"]
@@ -57,8 +54,6 @@ class RecordPlan:
         except PresetError:
             raise PresetError(f"task={task}: valid tasks are reach, pick.") from None
         options = preset.get("record", {})
-        from lfs_lerobot.robot.robot_preset import robot_fields
-
         self.robot = values.get("robot", options.get("robot", "xarm7_sim"))
         self.env = env_settings(self.dataset, values)
         overrides: dict[str, Any] = {"image_size": self.env["image_size"]}
@@ -93,9 +88,6 @@ class RecordPlan:
             )
 
     def lerobot_record_args(self) -> list[str]:
-        from lfs_lerobot.robot.features import TASK_DESCRIPTIONS
-        from lfs_lerobot.robot.robot_preset import robot_flags
-
         fields = dict(self.fields)
         resume = bool(self.existing)
         if self.twin:  # new scenes on resume, not the saved episodes' scenes again
@@ -125,9 +117,7 @@ class RecordPlan:
 
 
 def write_metadata(plan: RecordPlan) -> dict[str, Any]:
-    from lerobot.datasets import LeRobotDatasetMetadata
-
-    from lfs_lerobot.collect import METADATA_FILE
+    from lerobot.datasets import LeRobotDatasetMetadata  # deferred: heavy (a second), after recording only
 
     meta = LeRobotDatasetMetadata(plan.repo_id, root=plan.root)
     lengths = [int(n) for n in meta.episodes["length"]]
@@ -143,7 +133,7 @@ def write_metadata(plan: RecordPlan) -> dict[str, Any]:
         "episodes": [{"episode": i, "length": n} for i, n in enumerate(lengths)],
         "settings": {"robot": plan.fields, "teleop": plan.teleop},
     }
-    (plan.root / METADATA_FILE).write_text(json.dumps(metadata, indent=2))
+    dataset_meta.write_metadata(plan.root, metadata)
     return metadata
 
 

@@ -6,19 +6,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from lfs_lerobot.collect import read_metadata
+from lfs_lerobot.dataset_meta import read_metadata
 from lfs_lerobot.envs.render_quality import RENDER_QUALITIES
+from lfs_lerobot.paths import dataset_dir
 from lfs_lerobot.presets import PresetError, load_preset
 
 # Overrides that change the recorded observations, so they get their own dataset folder.
 ENV_OVERRIDES = ("image_size", "episode_length", "render_quality")
 INT_OVERRIDES = ("image_size", "episode_length")
-
-
-def lerobot_home() -> Path:
-    from lerobot.utils.constants import HF_LEROBOT_HOME
-
-    return Path(HF_LEROBOT_HOME)
 
 
 def env_settings(name: str, values: dict[str, str]) -> dict[str, Any]:
@@ -42,7 +37,7 @@ def default_root(name: str, values: dict[str, str]) -> Path:
     unset = {"render_quality": "default"}  # a preset without the key renders at the default
     changed = [key for key in ENV_OVERRIDES if env.get(key, unset.get(key)) != base.get(key, unset.get(key))]
     suffix = "".join(f"-{key}{env[key]}" if key in INT_OVERRIDES else f"-{env[key]}" for key in changed)
-    return lerobot_home() / "lfs" / f"{name}{suffix}"
+    return dataset_dir(f"{name}{suffix}")
 
 
 @dataclass

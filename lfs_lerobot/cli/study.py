@@ -18,6 +18,7 @@ from lfs_lerobot.cli import collect, record, train
 from lfs_lerobot.cli.args import Command
 from lfs_lerobot.cli.resolve import ENV_OVERRIDES
 from lfs_lerobot.presets import PresetError, load_preset
+from lfs_lerobot.protocol import FIRST_EVAL_SEED, TOP_K
 
 COMMAND = Command(
     name="study",
@@ -46,7 +47,7 @@ def table(study: dict, results: dict[str, list[dict]]) -> str:
         lines.append(f"| {policy} | " + " | ".join(f"{v:.1f}" for v in values)
                      + f" | {statistics.mean(values):.1f} | {spread:.1f} |")
     metric = next(iter(results.values()))[0]["metric"]
-    lines += ["", f"Metric: {metric}, mean of the 3 best evaluations of each run."]
+    lines += ["", f"Metric: {metric}, mean of the {TOP_K} best evaluations of each run."]
     return "\n".join(lines)
 
 
@@ -66,9 +67,9 @@ def oracle_on_eval_seeds(study: dict, selection: dict[str, str], output_dir: Pat
     cached = output_dir / "oracle.json"
     if cached.is_file():
         return json.loads(cached.read_text())
+    from lfs_lerobot.analysis.learnability import true_state_episodes
     from lfs_lerobot.cli.resolve import resolve_dataset
-    from lfs_lerobot.oracles import make_oracle
-    from lfs_lerobot.oracles.learnability import true_state_episodes
+    from lfs_lerobot.oracles.factory import make_oracle
 
     dataset = resolve_dataset(selection)
     preset = load_preset("dataset", study["dataset"])
@@ -80,7 +81,7 @@ def oracle_on_eval_seeds(study: dict, selection: dict[str, str], output_dir: Pat
     env = dataset.metadata["env"]
     returns, successes = true_state_episodes(oracle.act, env, episodes, reset=oracle.reset)
     figure = {"return": sum(returns) / episodes, "success": sum(successes) / episodes, "episodes": episodes,
-              "first_seed": 1000, "returns": returns}
+              "first_seed": FIRST_EVAL_SEED, "returns": returns}
     cached.write_text(json.dumps(figure, indent=2))
     return figure
 

@@ -63,7 +63,7 @@ class AdroitEnv(gym.Env):
         render_mode: str = "rgb_array",
         render_quality: str = "default",
     ):
-        import gymnasium_robotics  # noqa: F401  (registers the Adroit ids)
+        import gymnasium_robotics  # noqa: F401  (registers the Adroit ids; deferred: loads MuJoCo)
 
         spec = adroit_task(task)
         self._task = spec
@@ -82,7 +82,7 @@ class AdroitEnv(gym.Env):
         self.state_names = [self._env.model.joint(i).name for i in range(spec.hand_dofs)]
         image_space = gym.spaces.Box(0, 255, (self.image_size, self.image_size, 3), dtype=np.uint8)
         self.observation_space = gym.spaces.Dict({
-            "pixels": gym.spaces.Dict({cam: image_space for cam in self.cameras}),
+            "pixels": gym.spaces.Dict(dict.fromkeys(self.cameras, image_space)),
             "agent_pos": gym.spaces.Box(-np.inf, np.inf, (spec.hand_dofs,), dtype=np.float32),
         })
         self._renderer = None  # one mujoco.Renderer for every camera and step, made on first use
@@ -105,7 +105,7 @@ class AdroitEnv(gym.Env):
         if not self.cameras:
             return {}
         if self._renderer is None:
-            import mujoco
+            import mujoco  # deferred: the simulator, only when rendering
 
             if self.render_quality == "fast":
                 fast_model(self.model)

@@ -1,12 +1,13 @@
 """A state-based RL expert: soft actor-critic trained here on the simulator's true state.
 
-For tasks where planning falls short (finger-spin's sparse velocity threshold) or where a planner's
-demonstrations do not clone (cheetah-run, walker-walk), the oracle is a SAC policy trained on
+For the DMControl tasks without an analytic controller, the oracle is a SAC policy trained on
 `state_vector()` of the same env the dataset uses (same action repeat). Training runs once, on first
 use, and the weights are cached under `$HF_LEROBOT_HOME/lfs/oracles/sac/` keyed by every setting
 that shapes them; demonstrations use the policy's deterministic (mean) action. Training checkpoints
 itself there (`*.training.pt`), so a killed training resumes and a preset with more `steps`
-continues the shorter run. Hyper-parameters are SAC's usual ones (Haarnoja et al. 2018).
+continues the shorter run. Hyper-parameters are SAC's usual ones (Haarnoja et al. 2018). A policy,
+unlike a planner, is a function of the state, so its demonstrations clone
+(docs/results/planner_oracles.md).
 """
 
 from __future__ import annotations
@@ -19,7 +20,9 @@ import torch
 from torch import nn
 from tqdm import tqdm
 
-from lfs_lerobot.oracles.cache import cache_path, cached_weights, save_atomically, sha256_of, training_env
+from lfs_lerobot.envs.factory import dmc_training_env
+from lfs_lerobot.hashing import sha256_file
+from lfs_lerobot.oracles.cache import cache_path, cached_weights, save_atomically
 
 
 def _mlp(inputs: int, outputs: int, hidden: int = 256) -> nn.Sequential:
@@ -167,7 +170,7 @@ class SacOracle:
         self.task, self.steps, self.seed = task, int(steps), int(seed)
         self.action_repeat, self.episode_length = int(action_repeat), int(episode_length)
         self.path = self._cached_or_trained()
-        self.sha256 = sha256_of(self.path)
+        self.sha256 = sha256_file(self.path)
         saved = torch.load(self.path, weights_only=True)
         self.actor = Actor(saved["state_dim"], saved["action_dim"])
         self.actor.load_state_dict(saved["actor"])
@@ -180,7 +183,7 @@ class SacOracle:
 
     def _cached_or_trained(self) -> Path:
         def train() -> dict[str, Any]:
-            env = training_env(self.task, self.action_repeat, self.episode_length)
+            env = dmc_training_env(self.task, self.action_repeat, self.episode_length)
             actor = train_sac(env, self.steps, self.seed, checkpoint=self.checkpoint_path())
             return {"actor": actor.state_dict(), "state_dim": actor.net[0].in_features,
                     "action_dim": actor.net[-1].out_features // 2}

@@ -175,7 +175,7 @@ def plain_path_loss(policy: LfsPolicy, batch: dict) -> torch.Tensor:
     """The training step written out as the paper describes it, in PyTorch's default layout: pad and
     shift (replicate), then center crop, then the ConvNet per frame, Flare fusion and the MLP."""
     from lfs_lerobot.policies.augment import center_crop, random_shift
-    from lfs_lerobot.policies.flare import flare_fuse
+    from lfs_lerobot.policies.frame_stack.modeling_frame_stack import flare_fuse
 
     stack = batch[CAMERA]
     if policy.shift_pad:

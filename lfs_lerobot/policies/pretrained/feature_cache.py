@@ -18,20 +18,16 @@ from pathlib import Path
 from typing import Any
 
 import torch
+from lerobot.datasets import LeRobotDataset
 from safetensors.torch import load_file, save_file
 from torch import nn
 from tqdm import tqdm
 
-from lfs_lerobot.encoders.weights import sha256_file
+from lfs_lerobot.hashing import sha256_file, sha256_json
+from lfs_lerobot.paths import feature_cache_dir
 
 CACHE_VERSION = 1
 FEATURES_FILE, MANIFEST_FILE = "features.safetensors", "manifest.json"
-
-
-def cache_home() -> Path:
-    from lerobot.utils.constants import HF_LEROBOT_HOME
-
-    return Path(HF_LEROBOT_HOME) / "lfs" / "feature_cache"
 
 
 def dataset_fingerprint(root: Path) -> str:
@@ -48,7 +44,7 @@ def dataset_fingerprint(root: Path) -> str:
 
 
 def cache_key(fields: dict[str, Any]) -> str:
-    return hashlib.sha256(json.dumps(fields, sort_keys=True).encode()).hexdigest()[:24]
+    return sha256_json(fields)[:24]
 
 
 @dataclass
@@ -105,8 +101,6 @@ def _read(folder: Path, fields: dict[str, Any], frames: int) -> torch.Tensor | N
 @torch.no_grad()
 def embed_dataset(meta, camera: str, encoder: nn.Module, batch_size: int) -> torch.Tensor:
     """Every frame of `camera`, in frame-index order, through `encoder` (kept in eval mode)."""
-    from lerobot.datasets import LeRobotDataset
-
     dataset = LeRobotDataset(meta.repo_id, root=meta.root)  # current frame only, every episode
     loader = torch.utils.data.DataLoader(dataset, batch_size=batch_size, shuffle=False, num_workers=0)
     device = next(encoder.parameters()).device
@@ -142,7 +136,7 @@ def load_or_build(meta, camera: str, encoder: nn.Module, identity: dict[str, Any
     """The cache for (encoder identity, camera, dataset `meta`): read it, or embed the dataset, store it."""
     fields = {"version": CACHE_VERSION, **identity, "camera": camera, "frames": meta.total_frames,
               "dataset": dataset_fingerprint(Path(meta.root))}
-    folder = (cache_dir or cache_home()) / cache_key(fields)
+    folder = (cache_dir or feature_cache_dir()) / cache_key(fields)
     features = _read(folder, fields, meta.total_frames)
     hit = features is not None
     if features is None:
