@@ -14,6 +14,8 @@ from typing import Literal
 import cv2
 import numpy as np
 
+from lfs_lerobot.robot.safety import SafetyError
+
 TASKS = ("reach", "pick")
 DELTA_KEYS = ("delta_x", "delta_y", "delta_z")
 GRIPPER_KEY = "gripper"
@@ -48,7 +50,9 @@ def observation_features(camera: str, image_size: int) -> dict[str, type | tuple
 def gripper_command(value: float) -> Literal["close", "stay", "open"]:
     """A teleop's or policy's (continuous) gripper value -> a discrete command."""
     if not np.isfinite(value):
-        raise ValueError(f"gripper action {value} is not a finite number.")
+        raise SafetyError(
+            f"Refusing gripper action {value}: it must be a finite number; no command was sent."
+        )
     if value < 0.5:
         return "close"
     return "open" if value > 1.5 else "stay"

@@ -197,6 +197,7 @@ class Xarm(XarmRobotBase):
         delta, gripper = action_deltas(action, cfg.task)
         current = self._measured_position()
         target = safe_target(current, delta, cfg.step_size, self.limits)
+        command = gripper_command(gripper) if gripper is not None else None  # checked before any motion
         self._call(
             "set_position",
             *(target * 1000.0).tolist(),
@@ -205,8 +206,7 @@ class Xarm(XarmRobotBase):
             mvacc=cfg.max_acc,
             wait=False,
         )
-        if gripper is not None:
-            command = gripper_command(gripper)
+        if command is not None:
             if command != "stay" and (command == "close") != self._gripper_closed:
                 self._set_gripper(closed=command == "close")
         sent = dict(zip(DELTA_KEYS, ((target - current) / cfg.step_size).tolist(), strict=True))

@@ -10,9 +10,13 @@ import inspect
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+from safety_strategies import ROBOT_EXAMPLES, assert_safe_command, command_sequences, fuzz, positions_near
 
 import lfs_lerobot.robot.xarm as xarm_module
 from lfs_lerobot.robot.configuration_xarm import XarmConfig
+from lfs_lerobot.robot.safety import SafetyError, allowed_box
 from lfs_lerobot.robot.xarm import Xarm, XarmFault
 
 STOP = "emergency_stop"
@@ -160,12 +164,29 @@ def test_ctrl_c_during_a_command_stops_the_arm_and_propagates(arm):
     assert api.names()[-1] == STOP
 
 
-def test_non_finite_actions_stop_the_arm(arm):
+@pytest.mark.parametrize(("task", "action", "message"), [
+    ("reach", {"delta_x": float("nan"), "delta_y": 0.0, "delta_z": 0.0},
+     r"Refusing end-effector action \[nan  0.  0.\]: it must be 3 finite numbers"),
+    ("pick", {"delta_x": 0.0, "delta_y": float("-inf"), "delta_z": 0.0, "gripper": 1.0},
+     r"Refusing end-effector action \[  0. -inf   0.\]"),
+    ("pick", {"delta_x": 1.0, "delta_y": 0.0, "delta_z": 0.0, "gripper": float("nan")},
+     "Refusing gripper action nan: it must be a finite number; no command was sent"),
+])
+def test_non_finite_actions_stop_the_arm_before_anything_moves(arm, task, action, message):
+    robot, api = arm(task)
+    connected = len(api.calls)
+    with pytest.raises(SafetyError, match=message):
+        robot.send_action(action)
+    new = [c[0] for c in api.calls[connected:]]
+    assert new == ["get_position", STOP]  # measured, refused, stopped: no motion command at all
+
+
+def test_a_non_finite_measured_position_stops_the_arm(arm):
     robot, api = arm("reach")
-    with pytest.raises(Exception, match="finite"):
-        robot.send_action({"delta_x": float("nan"), "delta_y": 0.0, "delta_z": 0.0})
-    assert api.names()[-1] == STOP
-    assert "set_position" not in api.names()[-3:]
+    api.pose[1] = float("nan")
+    with pytest.raises(SafetyError, match="Refusing the measured end-effector position"):
+        robot.send_action({"delta_x": 0.0, "delta_y": 0.0, "delta_z": 0.0})
+    assert api.names()[-2:] == ["get_position", STOP]
 
 
 def test_warnings_are_reported_once_without_stopping(arm, caplog):
@@ -202,3 +223,52 @@ def test_missing_ip_or_camera_is_explained(monkeypatch):
         Xarm(XarmConfig(task="reach")).connect()
     with pytest.raises(ValueError, match="one camera named 'front'"):
         Xarm(XarmConfig(task="reach", ip="10.0.0.2")).connect()
+
+
+# ---------------------------------------------------------------- property tests at the SDK boundary
+
+
+# monkeypatch only swaps the SDK factory, the same for every example.
+@settings(fuzz(ROBOT_EXAMPLES),
+          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@given(task=st.sampled_from(["reach", "pick"]), data=st.data())
+def test_fuzzed_commands_and_measured_poses_give_safe_sdk_targets_or_stop_the_arm(monkeypatch, task, data):
+    """Random command sequences while the measured pose follows each target with a random error, jumps
+    anywhere, or turns non-finite: every set_position target is safe relative to the pose measured
+    just before it; any refused command stops the arm before anything moves."""
+    monkeypatch.setattr(xarm_module, "make_xarm_api", FakeXArmAPI)
+    robot = Xarm(XarmConfig(task=task, ip="192.168.1.185", image_size=32))
+    robot.cameras = {"front": FrameSource()}
+    robot.connect()
+    api, limits = robot.arm, robot.limits
+    safe = 0
+    for delta in data.draw(command_sequences(max_size=20, finite=False)):
+        kind = data.draw(st.sampled_from(["tracked"] * 7 + ["anywhere"]))
+        if kind == "anywhere":
+            api.pose[:3] = (data.draw(positions_near(limits)) * 1000.0).tolist()
+        else:
+            error = np.array(data.draw(st.tuples(*[st.floats(-0.5, 0.5)] * 3))) * limits.step_limit
+            api.pose[:3] = (np.array(api.pose[:3]) + error * 1000.0).tolist()
+        measured = np.array(api.pose[:3]) / 1000.0
+        gripper = None
+        if task == "pick":
+            gripper = np.nan if data.draw(st.integers(0, 9)) == 0 else data.draw(st.floats(-1, 3))
+        action = dict(zip(("delta_x", "delta_y", "delta_z"), map(float, delta), strict=True))
+        action.update({} if gripper is None else {"gripper": gripper})
+        lo, hi = allowed_box(limits)
+        calls_before = len(api.calls)
+        finite = np.all(np.isfinite(measured)) and np.all(np.isfinite(delta)) and np.isfinite(gripper or 0)
+        if finite and np.max(np.maximum(lo - measured, measured - hi)) <= limits.step_limit:
+            robot.send_action(action)
+            move = [c for c in api.calls[calls_before:] if c[0] == "set_position"]
+            assert len(move) == 1 and move[0][2]["speed"] <= limits.max_speed * 1000.0 + 1e-9
+            assert_safe_command(measured, np.array(move[0][1][:3]) / 1000.0, limits)
+            safe += 1
+            continue
+        event("ended by a refused command")
+        with pytest.raises(SafetyError, match="no command was sent"):
+            robot.send_action(action)
+        new = [c[0] for c in api.calls[calls_before:]]
+        assert new[-1] == STOP and "set_position" not in new and "set_gripper_position" not in new
+        break  # the arm is stopped: the operator reconnects
+    event(f"safe commands sent: {'0' if not safe else '1-4' if safe < 5 else '5+'}")

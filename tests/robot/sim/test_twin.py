@@ -5,8 +5,12 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
+from hypothesis import event, given
+from hypothesis import strategies as st
+from safety_strategies import ROBOT_EXAMPLES, assert_safe_command, command_sequences, finite_commands, fuzz
 
 from lfs_lerobot.robot.configuration_xarm import XarmSimConfig
+from lfs_lerobot.robot.safety import SafetyError, allowed_box
 from lfs_lerobot.robot.sim.mjcf import PRISM_HALF_HEIGHT
 from lfs_lerobot.robot.sim.robot import XarmSim
 from lfs_lerobot.robot.sim.world import TOOL_DOWN
@@ -125,3 +129,90 @@ def test_a_slow_recording_loop_still_gets_a_new_scene_after_its_episode_time(twi
     time.sleep(0.6)  # the loop fell behind and lerobot-record ended the episode
     robot.get_observation()
     assert robot.episode_index == 1 and robot.steps == 0
+
+
+# ---------------------------------------------------------------- property tests of the twin's safety
+
+
+@pytest.fixture(scope="module")
+def fuzzed_twin():
+    """One connected twin per task; every world.step target is recorded (the real step still runs)."""
+    robots = {}
+    for task in ("reach", "pick"):
+        robot = XarmSim(XarmSimConfig(task=task, image_size=16))
+        robot.connect()
+        robot.targets = []
+        real_step = robot.world.step
+
+        def recording_step(target, gripper, _targets=robot.targets, _step=real_step):
+            _targets.append(np.array(target, float))
+            _step(target, gripper)
+
+        robot.world.step = recording_step
+        robots[task] = robot
+    yield robots
+    for robot in robots.values():
+        robot.disconnect()
+
+
+def _action(delta, gripper=None) -> dict:
+    action = dict(zip(("delta_x", "delta_y", "delta_z"), (float(v) for v in delta), strict=True))
+    return action if gripper is None else {**action, "gripper": float(gripper)}
+
+
+TRACKING = 0.01  # m: how far the twin's end-effector may end from a (safe) target after one period
+
+
+@fuzz(ROBOT_EXAMPLES)
+@given(task=st.sampled_from(["reach", "pick"]), seed=st.integers(0, 10_000), data=st.data())
+def test_fuzzed_command_sequences_keep_the_twin_in_the_box_and_refuse_non_finite_input(
+    fuzzed_twin, task, seed, data
+):
+    robot = fuzzed_twin[task]
+    robot.reset_episode(seed)
+    limits = robot.limits
+    lo, hi = allowed_box(limits)
+    for delta in data.draw(command_sequences(max_size=15, finite=False)):
+        gripper = data.draw(st.one_of(st.floats(-1, 3), st.sampled_from([np.nan, np.inf]))) \
+            if task == "pick" else None
+        current, qpos, sent_before = robot.world.ee_pos(), robot.world.data.qpos.copy(), len(robot.targets)
+        if not (np.all(np.isfinite(delta)) and (gripper is None or np.isfinite(gripper))):
+            event("a non-finite command")
+            with pytest.raises(SafetyError, match="finite number.*no command was sent"):
+                robot.send_action(_action(delta, gripper))
+            assert len(robot.targets) == sent_before  # nothing commanded, the arm did not move
+            np.testing.assert_array_equal(robot.world.data.qpos, qpos)
+            continue
+        sent = robot.send_action(_action(delta, gripper))
+        target = robot.targets[-1]
+        assert_safe_command(current, target, limits)
+        np.testing.assert_allclose(current + np.array(list(sent.values())[:3]) * robot.config.step_size,
+                                   target, atol=1e-9)  # what send_action reports is what was commanded
+        reached = robot.world.ee_pos()
+        assert np.all(reached >= lo - TRACKING) and np.all(reached <= hi + TRACKING), (reached, lo, hi)
+
+
+@fuzz(ROBOT_EXAMPLES)
+@given(seed=st.integers(0, 10_000), offsets=st.lists(st.floats(-0.6, 0.6), min_size=7, max_size=7),
+       delta=finite_commands)
+def test_from_a_random_arm_posture_the_twin_moves_one_safe_step_or_refuses(fuzzed_twin, seed, offsets, delta):
+    """Random joint postures put the measured position anywhere, also outside the box."""
+    robot = fuzzed_twin["reach"]
+    robot.reset_episode(seed)
+    world = robot.world
+    q = world.data.qpos[world._arm_qpos] + np.array(offsets)
+    world.data.qpos[world._arm_qpos] = q
+    world.data.ctrl[: len(q)] = q
+    mujoco.mj_forward(world.model, world.data)
+    current, qpos, sent_before = world.ee_pos(), world.data.qpos.copy(), len(robot.targets)
+    lo, hi = allowed_box(robot.limits)
+    outside = np.max(np.maximum(lo - current, current - hi))
+    event("measured outside the box" if outside > 0 else "measured inside the box")
+    if outside > robot.limits.step_limit:
+        with pytest.raises(SafetyError, match="outside the allowed box"):
+            robot.send_action(_action(delta))
+        assert len(robot.targets) == sent_before
+        np.testing.assert_array_equal(world.data.qpos, qpos)
+    else:
+        robot.send_action(_action(delta))
+        assert_safe_command(current, robot.targets[-1], robot.limits)
