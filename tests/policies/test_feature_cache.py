@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import json
 import logging
+import multiprocessing
 import shutil
+from pathlib import Path
 
 import pytest
 import torch
@@ -130,3 +132,30 @@ def test_frozen_policy_trains_on_cached_features_in_lerobots_batches(meta, tmp_p
     again.load_state_dict(policy.state_dict())
     again.features(batch)
     assert again._cache.hit
+
+
+def _build_in_another_process(root: str, cache_dir: str, start, results) -> None:
+    start.wait()
+    cache = load_or_build(LeRobotDatasetMetadata(REPO, root=root), CAMERA, tiny_encoder(), IDENTITY,
+                          Path(cache_dir), batch_size=2)
+    results.put((cache.hit, str(cache.path), cache.features.numpy()))
+
+
+def test_two_processes_building_the_same_cache_at_once_embed_it_once(meta, tmp_path):
+    """As the ranks of `accelerate launch` do: one embeds, the other waits and reads it."""
+    context = multiprocessing.get_context("spawn")
+    start, results = context.Event(), context.Queue()
+    workers = [context.Process(target=_build_in_another_process,
+                               args=(str(meta.root), str(tmp_path), start, results)) for _ in range(2)]
+    for worker in workers:
+        worker.start()
+    start.set()
+    got = [results.get(timeout=300) for _ in workers]
+    for worker in workers:
+        worker.join(timeout=60)
+        assert worker.exitcode == 0
+    assert sorted(hit for hit, _, _ in got) == [False, True]  # embedded once
+    assert got[0][1] == got[1][1] and (got[0][2] == got[1][2]).all()
+    assert [p.name for p in tmp_path.iterdir() if not p.name.endswith(".lock")] == [Path(got[0][1]).name]
+    expected = load_or_build(meta, CAMERA, tiny_encoder(), IDENTITY, tmp_path)
+    assert expected.hit and torch.equal(expected.features, torch.from_numpy(got[0][2]))

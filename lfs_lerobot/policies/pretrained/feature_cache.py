@@ -4,6 +4,9 @@
 `manifest.json` the key's fields and the sha256 of that file. The key hashes the encoder's identity
 (name + weights hash), its preprocessing, the camera and the dataset's fingerprint, so any change lands
 in another folder (a miss); a folder whose manifest or content hash does not check out is rebuilt.
+Reading and building hold a lock file beside the folder (`.<key>.lock`), so processes that need the
+same cache at once (the ranks of `accelerate launch`, parallel runs of a study) embed it once: the
+others wait and then read it. The lock is the OS's (released when its process dies, even by kill -9).
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 import torch
+from filelock import FileLock, Timeout
 from lerobot.datasets import LeRobotDataset
 from safetensors.torch import load_file, save_file
 from torch import nn
@@ -137,11 +141,21 @@ def load_or_build(meta, camera: str, encoder: nn.Module, identity: dict[str, Any
     fields = {"version": CACHE_VERSION, **identity, "camera": camera, "frames": meta.total_frames,
               "dataset": dataset_fingerprint(Path(meta.root))}
     folder = (cache_dir or feature_cache_dir()) / cache_key(fields)
-    features = _read(folder, fields, meta.total_frames)
-    hit = features is not None
-    if features is None:
-        features = embed_dataset(meta, camera, encoder, batch_size)
-        _write(folder, fields, features)
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    lock = FileLock(folder.with_name(f".{folder.name}.lock"))
+    try:
+        lock.acquire(timeout=0)
+    except Timeout:
+        logging.info("Feature cache %s is being built by another process; waiting for it.", folder)
+        lock.acquire()
+    try:
+        features = _read(folder, fields, meta.total_frames)
+        hit = features is not None
+        if features is None:
+            features = embed_dataset(meta, camera, encoder, batch_size)
+            _write(folder, fields, features)
+    finally:
+        lock.release()
     logging.info("Feature cache %s: %s", "hit" if hit else "built", folder)
     start, end = episode_bounds(meta)
     return FeatureCache(features, start, end, folder, hit)

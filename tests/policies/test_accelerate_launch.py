@@ -1,0 +1,109 @@
+"""LeRobot's multi-process path: `accelerate launch ... lerobot-train` with two processes on the CPU.
+
+`accelerate launch --cpu --num_processes 2` starts a single process (accelerate's simple launcher
+spawns one unless mpirun is configured), so the two processes come from `--multi_gpu`, which runs
+torchrun; `--policy.device=cpu` then makes LeRobot's Accelerator use the CPU (gloo) on any machine.
+Each rank logs its optimizer steps and a checksum of the parameters after each step through
+torch's global optimizer-step hook, installed by a `sitecustomize` on PYTHONPATH (nothing in LeRobot
+or the package is replaced).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+
+pytestmark = pytest.mark.slow
+
+STEPS = 4
+
+RANK_LOGGER = '''
+import os
+if os.environ.get("LFS_TEST_RANK_LOG") and os.environ.get("RANK") is not None:
+    import json
+    import torch
+    from torch.optim.optimizer import register_optimizer_step_post_hook
+
+    _log = os.path.join(os.environ["LFS_TEST_RANK_LOG"], "rank%s.jsonl" % os.environ["RANK"])
+
+    def _after_step(optimizer, args, kwargs):
+        params = [p for group in optimizer.param_groups for p in group["params"]]
+        with torch.no_grad():
+            total = float(sum(p.detach().double().sum() for p in params))
+            squares = float(sum((p.detach().double() ** 2).sum() for p in params))
+        with open(_log, "a") as f:
+            f.write(json.dumps({"world_size": int(os.environ["WORLD_SIZE"]), "sum": total,
+                                "squares": squares}) + "\\n")
+
+    register_optimizer_step_post_hook(_after_step)
+'''
+
+
+def free_loopback_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def checksum(params) -> tuple[float, float]:
+    params = list(params)
+    return (float(sum(p.detach().double().sum() for p in params)),
+            float(sum((p.detach().double() ** 2).sum() for p in params)))
+
+
+def test_accelerate_launch_trains_lfs_aug_on_two_processes_and_the_checkpoint_reloads(
+    tmp_path, tiny_reacher_dataset
+):
+    hook, ranks, out = tmp_path / "hook", tmp_path / "ranks", tmp_path / "run"
+    hook.mkdir()
+    ranks.mkdir()
+    (hook / "sitecustomize.py").write_text(RANK_LOGGER)
+    bin_dir = Path(sys.executable).parent
+    command = [
+        str(bin_dir / "accelerate"), "launch", "--multi_gpu", "--num_processes", "2", "--num_machines", "1",
+        "--mixed_precision", "no", "--dynamo_backend", "no", "--main_process_port", str(free_loopback_port()),
+        str(bin_dir / "lerobot-train"), "--policy.type=lfs_aug", "--policy.push_to_hub=false",
+        "--policy.device=cpu", "--dataset.repo_id=lfs/dmc_reacher_easy",
+        f"--dataset.root={tiny_reacher_dataset}",
+        f"--steps={STEPS}", "--batch_size=4", "--num_workers=0", f"--save_freq={STEPS}", "--log_freq=1",
+        f"--output_dir={out}", "--wandb.enable=false", "--seed=3",
+    ]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(hook), os.environ.get("PYTHONPATH", "")]),
+           "LFS_TEST_RANK_LOG": str(ranks), "MASTER_ADDR": "127.0.0.1", "OMP_NUM_THREADS": "1"}
+    done = subprocess.run(command, env=env, capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-5000:]
+    logs = done.stdout + done.stderr
+    assert "Effective batch size: 4 x 2 = 8" in logs  # LeRobot's own account of the two processes
+
+    steps = {p.stem: [json.loads(line) for line in p.read_text().splitlines()] for p in ranks.iterdir()}
+    assert sorted(steps) == ["rank0", "rank1"]  # both processes ran optimizer steps ...
+    assert all(len(s) == STEPS and all(e["world_size"] == 2 for e in s) for s in steps.values())
+    for a, b in zip(steps["rank0"], steps["rank1"], strict=True):  # ... on one model, kept in sync by DDP
+        assert a["sum"] == pytest.approx(b["sum"], rel=1e-9) and a["squares"] == pytest.approx(b["squares"])
+    assert steps["rank0"][0]["squares"] != pytest.approx(steps["rank0"][-1]["squares"], rel=1e-9)  # it moved
+
+    # One checkpoint (written by the main process only), and it reloads as the trained model.
+    assert sorted(p.name for p in (out / "checkpoints").iterdir()) == [f"{STEPS:06d}", "last"]
+    model_dir = out / "checkpoints" / "last" / "pretrained_model"
+    from lerobot.policies.factory import get_policy_class
+
+    import lerobot_policy_lfs  # noqa: F401  (registers the types)
+
+    policy = get_policy_class("lfs_aug").from_pretrained(model_dir)
+    trainable = [p for p in policy.parameters() if p.requires_grad]
+    final = steps["rank0"][-1]
+    assert checksum(trainable) == pytest.approx((final["sum"], final["squares"]), rel=1e-6)
+    policy.eval()
+    frame = {"observation.images.fixed": torch.rand(1, 3, 32, 32)}
+    from lerobot.policies.factory import make_pre_post_processors
+
+    pre, post = make_pre_post_processors(policy.config, pretrained_path=str(model_dir))
+    action = post(policy.select_action(pre(frame)))
+    assert action.shape == (1, 2) and torch.isfinite(action).all()
