@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections import defaultdict
 from pathlib import Path
 
@@ -12,6 +13,24 @@ from lfs_lerobot.collect import CollectionPlan
 from lfs_lerobot.presets import load_preset
 
 TINY_ENV = {"image_size": 32, "episode_length": 12}
+REPO_ROOT = Path(__file__).resolve().parents[1]
+DAPG_DIR_ENV = "LFS_DAPG_DIR"  # a folder holding hand_dapg's pen-v0.pickle and relocate-v0.pickle
+
+
+def dapg_file(task: str) -> Path:
+    """The published DAPG expert for `task`: in $LFS_DAPG_DIR, else in ../shared/oracles/dapg beside the
+    repository. Missing, the test is skipped, except under CI=true, where it fails (Adroit collection
+    and the DAPG loader must not go untested there)."""
+    folders = [Path(os.environ[DAPG_DIR_ENV]).expanduser()] if os.environ.get(DAPG_DIR_ENV) else []
+    folders.append(REPO_ROOT.parent / "shared" / "oracles" / "dapg")
+    for folder in folders:
+        if (folder / f"{task}-v0.pickle").is_file():
+            return folder / f"{task}-v0.pickle"
+    message = (f"The DAPG {task} expert ({task}-v0.pickle) is in none of {', '.join(map(str, folders))}: "
+               f"set {DAPG_DIR_ENV}=<folder with the hand_dapg policy files>.")
+    if os.environ.get("CI", "").lower() in ("true", "1"):
+        pytest.fail(message)
+    pytest.skip(message)
 
 
 def reacher_plan(root: Path | None, episodes: int = 2, workers: int = 1, **env) -> CollectionPlan:
@@ -40,14 +59,3 @@ def image(row: dict) -> np.ndarray:
 
 def scalar(row: dict) -> float:
     return row["Scalars:scalars"][0]
-
-
-# The hand_dapg expert files, where a machine keeps a copy (the tests that need them skip otherwise).
-DAPG_FILES = Path("/work/shared/oracles/dapg")
-
-
-needs_dapg_files = pytest.mark.skipif(not DAPG_FILES.is_dir(), reason="shared DAPG policy files not present")
-
-
-def dapg_file(task: str) -> Path:
-    return DAPG_FILES / f"{task}-v0.pickle"

@@ -1,9 +1,9 @@
 import gc
-from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from support import dapg_file
 
 from lfs_lerobot.envs.adroit import ADROIT_TASKS, CONTROL_DT, AdroitEnv, adroit_fps
 from lfs_lerobot.envs.configuration_envs import LfsAdroitEnvConfig
@@ -104,10 +104,6 @@ def test_success_needs_more_than_the_threshold_of_goal_steps_and_then_stays(monk
     assert env._goal_steps == 0
 
 
-ORACLE_FILE = Path("/work/shared/oracles/dapg/pen-v0.pickle")
-
-
-@pytest.mark.skipif(not ORACLE_FILE.is_file(), reason="shared DAPG policy files not present")
 def test_collecting_pen_keeps_only_successful_episodes_with_state_and_both_cameras(tmp_path):
     from lerobot.datasets import LeRobotDataset
 
@@ -116,10 +112,11 @@ def test_collecting_pen_keeps_only_successful_episodes_with_state_and_both_camer
     from lfs_lerobot.oracles.dapg_download import SHA256
     from lfs_lerobot.presets import load_preset
 
+    oracle_file = dapg_file("pen")
     preset = load_preset("dataset", "adroit_pen")
     # Seed 5 fails with the DAPG expert and seeds 6, 7 succeed, so slot 0 is retried with 5 + 2.
     plan = CollectionPlan(preset="adroit_pen", env={**preset["env"], "image_size": 32},
-                          oracle={**preset["oracle"], "path": str(ORACLE_FILE)}, episodes=2, seed=5,
+                          oracle={**preset["oracle"], "path": str(oracle_file)}, episodes=2, seed=5,
                           keep_only_successful=True, root=tmp_path / "pen")
     root = collect(plan)
     meta = read_metadata(root)

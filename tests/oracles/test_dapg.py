@@ -2,7 +2,8 @@
 
 import numpy as np
 import pytest
-from support import dapg_file, needs_dapg_files
+import support
+from support import dapg_file
 
 from lfs_lerobot.envs.adroit import AdroitEnv
 from lfs_lerobot.oracles.dapg_download import SHA256
@@ -18,7 +19,6 @@ def numpy_forward(net: DapgNetwork, obs: np.ndarray) -> np.ndarray:
     return (net.weights[2] @ h + net.biases[2]) * net.out_scale + net.out_shift
 
 
-@needs_dapg_files
 @pytest.mark.parametrize("task", ["pen", "relocate"])
 def test_the_oracle_acts_with_the_clipped_mean_of_the_network(task):
     oracle = make_oracle({"kind": "dapg", "task": task, "path": str(dapg_file(task))})
@@ -35,7 +35,6 @@ def test_the_oracle_acts_with_the_clipped_mean_of_the_network(task):
     assert info["kind"] == "dapg" and info["task"] == task and info["sha256"] == SHA256[task]
 
 
-@needs_dapg_files
 def test_the_relocate_expert_succeeds_which_checks_the_decoded_weights():
     env = AdroitEnv("relocate", cameras=[])
     oracle = make_oracle({"kind": "dapg", "task": "relocate", "path": str(dapg_file("relocate"))})
@@ -46,8 +45,21 @@ def test_the_relocate_expert_succeeds_which_checks_the_decoded_weights():
     assert info["is_success"]
 
 
-@needs_dapg_files
 def test_an_expert_refuses_the_other_task():
     oracle = make_oracle({"kind": "dapg", "task": "pen", "path": str(dapg_file("pen"))})
     with pytest.raises(ValueError, match="relocate"):
         oracle.reset(AdroitEnv("relocate", cameras=[]))
+
+
+def test_the_expert_files_are_found_by_env_var_and_their_absence_fails_under_ci(tmp_path, monkeypatch):
+    monkeypatch.setattr(support, "REPO_ROOT", tmp_path / "clone")  # no ../shared beside this clone
+    monkeypatch.setenv(support.DAPG_DIR_ENV, str(tmp_path / "mine"))
+    monkeypatch.setenv("CI", "true")
+    with pytest.raises(pytest.fail.Exception, match=r"pen-v0.pickle\) is in none of .*mine.*LFS_DAPG_DIR="):
+        dapg_file("pen")
+    monkeypatch.delenv("CI")
+    with pytest.raises(pytest.skip.Exception):
+        dapg_file("pen")
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "pen-v0.pickle").write_bytes(b"x")
+    assert dapg_file("pen") == tmp_path / "mine" / "pen-v0.pickle"

@@ -4,7 +4,7 @@ import io
 import urllib.error
 
 import pytest
-from support import dapg_file, needs_dapg_files
+from support import dapg_file
 
 from lfs_lerobot.oracles import dapg_download
 from lfs_lerobot.oracles.factory import make_oracle
@@ -32,7 +32,6 @@ def test_a_missing_cache_file_is_downloaded_and_its_failure_names_the_url(tmp_pa
     assert not dapg_download.cache_path("pen").exists()
 
 
-@needs_dapg_files
 def test_a_download_is_verified_before_it_is_cached(tmp_path, monkeypatch):
     monkeypatch.setenv("HF_LEROBOT_HOME", str(tmp_path))
     served = {"data": b"tampered"}

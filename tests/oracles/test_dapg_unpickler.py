@@ -7,7 +7,7 @@ import pickletools
 
 import numpy as np
 import pytest
-from support import dapg_file, needs_dapg_files
+from support import dapg_file
 
 from lfs_lerobot.oracles import dapg_unpickler
 
@@ -17,7 +17,6 @@ class Evil:
         return os.system, ("echo pwned",)
 
 
-@needs_dapg_files
 @pytest.mark.parametrize(("task", "sizes"), [("pen", [45, 64, 64, 24]), ("relocate", [39, 32, 32, 30])])
 def test_restricted_unpickler_loads_the_published_policies(task, sizes):
     net = dapg_unpickler.load_policy_file(dapg_file(task))
@@ -28,7 +27,6 @@ def test_restricted_unpickler_loads_the_published_policies(task, sizes):
     assert net.out_shift.shape == net.out_scale.shape == (sizes[-1],)
 
 
-@needs_dapg_files
 def test_the_file_names_only_allow_listed_globals():
     """What pickletools sees in the file is exactly what the allow-list covers."""
     named = set()
