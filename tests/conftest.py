@@ -27,3 +27,22 @@ def weight_files(tmp_path_factory) -> dict[str, Path]:
     from weight_files import write_all
 
     return write_all(tmp_path_factory.mktemp("weights"))
+
+
+@pytest.fixture(scope="session")
+def tiny_walker_dataset(tmp_path_factory):
+    """2 episodes x 12 frames of 32x32 walker_stand: a dense reward, so two different policies get
+    different returns (reacher's is 0 or 1 per step, and 0 for a barely trained policy).
+    Its SAC oracle is trained for 200 random-action steps only: the demos need not be good here."""
+    from lfs_lerobot.collect import CollectionPlan, collect
+    from lfs_lerobot.presets import load_preset
+
+    home = tmp_path_factory.mktemp("home")
+    preset = load_preset("dataset", "dmc_walker_stand")
+    plan = CollectionPlan(preset="dmc_walker_stand",
+                          env={**preset["env"], "image_size": 32, "episode_length": 12},
+                          oracle={**preset["oracle"], "steps": 200, "episode_length": 12}, episodes=2,
+                          root=home / "walker")
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("HF_LEROBOT_HOME", str(home))  # the oracle's cache
+        return collect(plan)

@@ -4,11 +4,39 @@ from lfs_lerobot.presets import PresetError, load_preset, preset_dir, preset_nam
 
 
 @pytest.mark.parametrize("kind", ["dataset", "policy"])
-def test_every_preset_loads_as_a_mapping(kind):
-    names = preset_names(kind)
-    assert names, f"no {kind} presets found in {preset_dir(kind)}"
-    for name in names:
-        assert isinstance(load_preset(kind, name), dict)
+def test_presets_are_found(kind):
+    assert len(preset_names(kind)) >= 9, f"{kind} presets missing from {preset_dir(kind)}"
+
+
+@pytest.mark.parametrize("name", preset_names("dataset"))
+def test_every_dataset_preset_configures_its_env_and_names_an_oracle_or_a_recording(name):
+    """The env fields are accepted by the EnvConfig they name (an unknown or misspelled field fails
+    here), and the oracle kind by make_oracle's table."""
+    from lfs_lerobot.collect import make_env_config
+    from lfs_lerobot.plugin import register_all
+
+    register_all()  # the lfs_xarm_sim env type
+    preset = load_preset("dataset", name)
+    config = make_env_config(preset["env"])
+    for key, value in preset["env"].items():
+        assert getattr(config, key) == (value if key != "cameras" else list(value)), key
+    if "oracle" in preset:
+        assert preset["oracle"]["kind"] in ("reacher_ik", "sac", "dapg", "mppi", "distilled")
+        assert preset["oracle"].get("task", preset["env"]["task"]) == preset["env"]["task"]
+    else:
+        assert set(preset["record"]) <= {"robot", "teleop", "episodes"}
+
+
+@pytest.mark.parametrize("name", preset_names("policy"))
+def test_every_policy_preset_configures_its_policy_type(name):
+    from lerobot.policies.factory import make_policy_config
+
+    import lerobot_policy_lfs  # noqa: F401
+
+    fields = load_preset("policy", name)["policy"]
+    config = make_policy_config(fields.pop("type"), **fields)  # an unknown field raises here
+    for key, value in fields.items():
+        assert getattr(config, key) == value, key
 
 
 def test_unknown_preset_lists_the_valid_ones():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import torch
 
 from lfs_lerobot.analysis.learnability import load_state_action, state_bc_check, train_state_policy
@@ -27,12 +28,30 @@ def test_state_policy_fits_the_demos_better_than_their_mean(tiny_reacher_dataset
     assert np.mean((fitted - actions) ** 2) < 0.5 * np.mean((actions - actions.mean(0)) ** 2)
 
 
-def test_check_reports_oracle_and_clone_side_by_side(tiny_reacher_dataset):
-    result = state_bc_check(tiny_reacher_dataset, episodes=2, steps=50)
-    metadata = read_metadata(tiny_reacher_dataset)
+def test_check_reports_oracle_and_clone_side_by_side(tiny_walker_dataset):
+    """The clone's figure is its own closed-loop return on seeds 1000, 1001, replayed here by hand
+    (walker: a dense reward, so any other seed, state or policy would give another figure)."""
+    result = state_bc_check(tiny_walker_dataset, episodes=2, steps=50)
+    metadata = read_metadata(tiny_walker_dataset)
     assert result.oracle_return == metadata["mean_return"]
     assert result.episodes == 2 and result.train_samples == 2 * 12
-    assert 0.0 <= result.bc_return <= 2 * 12  # reacher pays at most 1 per control step, 2 per action
+    states, actions = load_state_action(tiny_walker_dataset)
+    clone = train_state_policy(states, actions, steps=50, seed=0)  # the same training, deterministic
+    env = make_env(make_env_config({**metadata["env"], "cameras": []}))
+    returns = []
+    for seed in (1000, 1001):
+        env.reset(seed=seed)
+        total, done = 0.0, False
+        while not done:
+            with torch.no_grad():
+                action = clone(torch.as_tensor(env.unwrapped.state_vector(), dtype=torch.float32)[None])[0]
+            _, reward, terminated, truncated, _ = env.step(action.numpy())
+            total += reward
+            done = terminated or truncated
+        returns.append(total)
+    assert returns[0] != pytest.approx(returns[1]) and min(returns) > 0  # two distinct, non-zero figures
+    assert result.bc_return == pytest.approx(np.mean(returns), rel=1e-6)
+    assert result.bc_success == 0.0  # DMControl has no success signal
 
 
 def test_perturbed_demos_are_compared_with_the_oracle_run_on_the_clones_seeds(tmp_path):

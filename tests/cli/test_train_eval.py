@@ -2,6 +2,7 @@
 
 import json
 import shlex
+import shutil
 
 import pytest
 from support import read_rrd
@@ -14,13 +15,16 @@ pytestmark = pytest.mark.slow
 
 def test_train_then_eval_round_trip(tmp_path, tiny_reacher_dataset, capsys):
     root = str(tiny_reacher_dataset)
-    run_dir = tmp_path / "run"
-    code = main(["train", "policy=lfs_aug", "dataset=dmc_reacher_easy", f"root={root}", "steps=4",
-                 "batch_size=4", "num_workers=0", f"output_dir={run_dir}", "eval_episodes=1", "device=cpu",
-                 "protocol=final"])
+    run_dir = tmp_path / "my run's folder"  # a space and a quote: the printed command must quote them
+    args = ["policy=lfs_aug", "dataset=dmc_reacher_easy", f"root={root}", "steps=4", "batch_size=4",
+            "num_workers=0", f"output_dir={run_dir}", "eval_episodes=1", "device=cpu", "protocol=final"]
+    expected = lerobot_train_args(dict(a.split("=", 1) for a in args))
+    code = main(["train", *args])
     assert code == 0
     printed = capsys.readouterr().out
-    assert "lerobot-train --policy.type=lfs_aug" in printed
+    line = next(x for x in printed.splitlines() if x.strip().startswith("lerobot-train "))
+    assert shlex.split(line) == ["lerobot-train", *expected]  # copied into a shell, it is the same command
+    assert f"--output_dir={run_dir}" in expected
     model = run_dir / "checkpoints" / "last" / "pretrained_model"
     config = json.loads((model / "config.json").read_text())
     assert config["type"] == "lfs_aug" and config["augmentation"] == "shift"
@@ -30,7 +34,10 @@ def test_train_then_eval_round_trip(tmp_path, tiny_reacher_dataset, capsys):
     assert train_config["env_eval_freq"] == 0  # no in-loop evaluation on the training seed's scenes
     protocol = json.loads((run_dir / "protocol.json").read_text())  # one evaluation, fixed seeds 1000+
     assert [e["step"] for e in protocol["evaluations"]] == [4]
-    assert "lerobot-eval --policy.path=" in printed and "--seed=1000" in printed
+    line = next(x for x in printed.splitlines() if x.strip().startswith("lerobot-eval "))
+    evaluated = shlex.split(line)
+    assert f"--policy.path={run_dir / 'checkpoints' / '000004' / 'pretrained_model'}" in evaluated
+    assert "--seed=1000" in evaluated
 
     rrd = tmp_path / "rollout.rrd"
     code = main(["eval", f"policy={run_dir}", "episodes=2", f"viz={rrd}", f"output_dir={tmp_path / 'eval'}",
@@ -52,7 +59,6 @@ def test_epochs_convert_to_steps_from_the_dataset_size(tiny_reacher_dataset, tmp
     assert "--steps=48" in args  # ceil(10 epochs * 24 frames / 5)
     assert "--env.image_size=32" in args and "--env.type=lfs_dmc" in args
     assert "--dataset.root=" + str(tiny_reacher_dataset) in args
-    assert shlex.join(args)  # printable as one shell line
     # The paper protocol: 5 evaluations (every 2 epochs), evenly spaced, the last at the end.
     args = lerobot_train_args({**values, "protocol": "paper"})
     assert "--steps=50" in args and "--save_freq=10" in args and "--env_eval_freq=0" in args
@@ -65,7 +71,7 @@ def test_existing_output_dir_is_refused(tiny_reacher_dataset, tmp_path, capsys):
     assert code == 2 and "already exists" in capsys.readouterr().err
 
 
-def test_paper_protocol_evaluates_every_checkpoint_and_reports_the_top3_mean(tmp_path, tiny_reacher_dataset):
+def test_paper_protocol_evaluates_every_checkpoint_at_its_epoch(tmp_path, tiny_reacher_dataset):
     run_dir = tmp_path / "run"
     # 24 frames / batch 4 = 6 steps per epoch: 2 epochs, an evaluation after each.
     code = main(["train", "policy=lfs", "dataset=dmc_reacher_easy", f"root={tiny_reacher_dataset}",
@@ -79,7 +85,40 @@ def test_paper_protocol_evaluates_every_checkpoint_and_reports_the_top3_mean(tmp
     for evaluation, step in zip(report["evaluations"], (6, 12), strict=True):
         info = json.loads((run_dir / "protocol" / f"step_{step:06d}" / "eval_info.json").read_text())
         assert evaluation["return"] == info["overall"]["avg_sum_reward"]
-        assert evaluation["episodes"] == 2
-    returns = [e["return"] for e in report["evaluations"]]
-    assert report["top_k_mean"] == pytest.approx(sum(returns) / 2)
-    assert report["normalized_top_k_mean"] == pytest.approx(report["top_k_mean"] / 1000)
+        assert evaluation["episodes"] == 2 == len(info["per_episode"])
+
+
+def test_top3_of_five_evaluations_that_are_not_the_last_three(tmp_path, tiny_walker_dataset):
+    """Two trained models A, B placed as checkpoints A B A B A, evaluated end to end by lerobot-eval:
+    copies score the same on the fixed seeds, and the reported mean is of the 3 best, whichever of A
+    and B is better (A: steps 1, 3, 5; B: steps 2, 4 plus one A), never of the last 3."""
+    from lfs_lerobot.cli.train import TrainPlan
+    from lfs_lerobot.lerobot_scripts import run_script
+    from lfs_lerobot.protocol import run_protocol
+
+    trained = tmp_path / "trained"
+    plan = TrainPlan({"policy": "lfs", "dataset": "dmc_walker_stand", "root": str(tiny_walker_dataset),
+                      "steps": "4", "batch_size": "4", "num_workers": "0", "output_dir": str(trained),
+                      "eval_episodes": "2", "device": "cpu", "protocol": "final", "lr": "0.01"})
+    assert run_script("lerobot-train", [*plan.lerobot_train_args(), "--save_freq=2"]) == 0
+    models = {"A": trained / "checkpoints" / "000002", "B": trained / "checkpoints" / "000004"}
+    run_dir = tmp_path / "run"
+    order = "ABABA"
+    for step, name in enumerate(order, start=1):
+        shutil.copytree(models[name], run_dir / "checkpoints" / f"{step:06d}")
+    summary = run_protocol(run_dir, plan.lerobot_eval_args(), steps_per_epoch=1.0, metric="return",
+                           max_return=1000)
+
+    returns = [e["return"] for e in summary["evaluations"]]
+    assert [e["step"] for e in summary["evaluations"]] == [1, 2, 3, 4, 5]
+    for step, value in enumerate(returns, start=1):  # what lerobot-eval wrote for each checkpoint
+        info = json.loads((run_dir / "protocol" / f"step_{step:06d}" / "eval_info.json").read_text())
+        assert value == info["overall"]["avg_sum_reward"]
+    a, b = returns[0], returns[1]
+    assert returns == pytest.approx([a, b, a, b, a], abs=1e-6)  # same weights, same seeds, same return
+    assert a != pytest.approx(b, abs=1e-3)  # A and B differ (walker's reward is dense)
+    expected = (3 * a) / 3 if a > b else (2 * b + a) / 3
+    assert summary["top_k_mean"] == pytest.approx(expected)
+    assert summary["top_k_mean"] != pytest.approx(sum(returns[-3:]) / 3)  # not the last three
+    assert summary["normalized_top_k_mean"] == pytest.approx(expected / 1000)
+    assert json.loads((run_dir / "protocol.json").read_text())["top_k_mean"] == summary["top_k_mean"]

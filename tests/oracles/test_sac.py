@@ -37,13 +37,23 @@ def test_first_use_trains_and_caches_then_reuses(lerobot_home, monkeypatch):
     assert make_oracle(other).path != oracle.path  # any setting change is another cache entry
 
 
-def test_acts_deterministically_within_the_action_bounds(lerobot_home):
+def test_acts_with_the_tanh_of_the_cached_actors_mean_deterministically(lerobot_home):
+    """The action is tanh(mean) of the actor stored in the cache file, written out here in numpy from
+    the file's own tensors (ReLU MLP, 256-256, outputs mean then log-std)."""
     oracle = make_oracle(SPEC)
+    weights = {k: v.double().numpy() for k, v in torch.load(oracle.path, weights_only=True)["actor"].items()}
     env = DmcEnv("reacher_easy", cameras=())
     env.reset(seed=4)
-    first = oracle.act(env)
-    assert first.shape == (2,) and np.all(np.abs(first) <= 1)
-    np.testing.assert_array_equal(first, oracle.act(env))
+    for _ in range(3):
+        state = env.state_vector().astype(np.float64)
+        h = np.maximum(weights["net.0.weight"] @ state + weights["net.0.bias"], 0)
+        h = np.maximum(weights["net.2.weight"] @ h + weights["net.2.bias"], 0)
+        mean = (weights["net.4.weight"] @ h + weights["net.4.bias"])[:2]
+        action = oracle.act(env)
+        assert action.dtype == np.float32
+        np.testing.assert_allclose(action, np.tanh(mean), atol=1e-5)
+        np.testing.assert_array_equal(action, oracle.act(env))  # deterministic: no sampling
+        env.step(action)
 
 
 def test_training_is_reproducible_from_its_seed():

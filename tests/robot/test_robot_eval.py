@@ -34,7 +34,6 @@ def test_train_then_evaluate_on_the_twin_writes_the_results(twin_dataset, tmp_pa
     assert report["trials"] == 2 and report["episode_length"] == 8
     assert [t["seed"] for t in report["per_trial"]] == [1000, 1001]
     assert all(t["judged_by"] == "detector" for t in report["per_trial"])
-    assert report["success_rate"] == sum(t["success"] for t in report["per_trial"]) / 2
     assert "xarm7_sim pick:" in capsys.readouterr().out
 
 
@@ -45,3 +44,38 @@ def test_policy_for_the_other_task_is_refused(twin_dataset, tmp_path, capsys):
                  "eval_episodes=1"]) == 0
     with pytest.raises(ValueError, match="outputs 4 action values, but task reach takes 3"):
         main(["eval", f"policy={run}", "robot=xarm7_sim", "task=reach", "trials=1", "episode_length=2"])
+
+
+def test_scripted_eval_on_the_twin_matches_an_independent_replay(tmp_path):
+    """The report's verdicts against a replay written out here: the same demonstrator (noise 0.1, seed 0)
+    on fresh twins reset to seeds 1000.., success measured from the world state (end-effector to goal)."""
+    import numpy as np
+
+    from lfs_lerobot.robot.configuration_xarm import XarmSimConfig
+    from lfs_lerobot.robot.robot_preset import make_robot_config, robot_fields
+    from lfs_lerobot.robot.sim.expert import ScriptedExpert
+    from lfs_lerobot.robot.sim.robot import XarmSim
+
+    trials, length = 6, 6  # 6 commands: too few to reach the far goals, so some trials fail
+    assert main(["eval", "policy=scripted", "robot=xarm7_sim", "task=reach", f"trials={trials}",
+                 f"episode_length={length}", "image_size=16", f"output_dir={tmp_path}"]) == 0
+    report = json.loads((tmp_path / "robot_eval_xarm7_sim_reach.json").read_text())
+
+    fields = robot_fields("xarm7_sim", "reach", {"image_size": 16})
+    config = make_robot_config({**fields, "episode_length": length})
+    assert isinstance(config, XarmSimConfig)
+    twin, expert = XarmSim(config), ScriptedExpert(noise=0.1, seed=0)
+    twin.connect()
+    replayed = []
+    for i in range(trials):
+        twin.reset_episode(1000 + i)
+        expert.reset()
+        for _ in range(length):
+            twin.get_observation()
+            twin.send_action(expert.act(twin))
+        distance = np.linalg.norm(twin.world.ee_pos() - twin.world.goal)
+        replayed.append(bool(distance < config.reach_threshold))
+    twin.disconnect()
+    assert [t["success"] for t in report["per_trial"]] == replayed
+    assert [t["seed"] for t in report["per_trial"]] == [1000 + i for i in range(trials)]
+    assert report["success_rate"] == sum(replayed) / trials and 0 < sum(replayed) < trials
