@@ -206,9 +206,8 @@ class Xarm(XarmRobotBase):
             mvacc=cfg.max_acc,
             wait=False,
         )
-        if command is not None:
-            if command != "stay" and (command == "close") != self._gripper_closed:
-                self._set_gripper(closed=command == "close")
+        if command not in (None, "stay") and (command == "close") != self._gripper_closed:
+            self._set_gripper(closed=command == "close")
         sent = dict(zip(DELTA_KEYS, ((target - current) / cfg.step_size).tolist(), strict=True))
         return {**sent, **({"gripper": gripper} if gripper is not None else {})}
 

@@ -8,6 +8,10 @@ from typing import ClassVar
 from lerobot.configs import NormalizationMode, PreTrainedConfig
 from lerobot.optim import AdamConfig
 
+from lfs_lerobot.policies.frame_stack.frames import frame_side
+
+MIN_IMAGE_SIZE = 8  # the smallest square the policies' encoders accept with their crops
+
 
 @dataclass
 class FrameStackConfig(PreTrainedConfig):
@@ -19,6 +23,9 @@ class FrameStackConfig(PreTrainedConfig):
     n_obs_steps: int = 3
     # The camera to use: "observation.images.<name>" or "<name>"; None: the first (often only) one.
     image_key: str | None = None
+    # Side of the square frames the policy is built for: each frame is first center-cropped to a
+    # square and resized to it (frame_stack/frames.py). None: the camera's shorter side, at most 256.
+    image_size: int | None = None
     # Training-time augmentation; every one but "none" starts with the random shift.
     augmentation: str = "none"
     # Random shift: replicate-pad by this fraction of the side, then crop back (12 px at 256).
@@ -42,6 +49,8 @@ class FrameStackConfig(PreTrainedConfig):
 
     def __post_init__(self):
         super().__post_init__()
+        if self.image_size is not None and self.image_size < MIN_IMAGE_SIZE:
+            raise ValueError(f"image_size must be at least {MIN_IMAGE_SIZE} px, got {self.image_size}.")
         if self.augmentation not in self.valid_augmentations:
             valid = ", ".join(self.valid_augmentations)
             raise ValueError(f"Unknown augmentation '{self.augmentation}'. Valid: {valid}.")
@@ -79,6 +88,11 @@ class FrameStackConfig(PreTrainedConfig):
             available = ", ".join(keys)
             raise ValueError(f"image_key '{self.image_key}' is not an input image; available: {available}.")
         return key
+
+    @property
+    def frame_side(self) -> int:
+        """The side of the square frames the policy is built for (frame_stack/frames.py's rule)."""
+        return frame_side(self.image_features[self.camera_key].shape, self.image_size)
 
     def validate_features(self) -> None:
         _ = self.camera_key

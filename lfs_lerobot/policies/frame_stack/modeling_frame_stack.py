@@ -48,7 +48,7 @@ class FrameStackPolicy(PreTrainedPolicy):
         config.validate_features()
         self.config = config
         self.camera_key = config.camera_key
-        self.side = config.image_features[self.camera_key].shape[-1]
+        self.side = config.frame_side  # frames arrive squared by the preprocessor (frames.py)
         self.shift_pad = round(self.side * config.shift_pad_fraction) if config.augmentation != "none" else 0
         self.reset()
 

@@ -29,6 +29,7 @@ from tqdm import tqdm
 
 from lfs_lerobot.hashing import sha256_file, sha256_json
 from lfs_lerobot.paths import feature_cache_dir
+from lfs_lerobot.policies.frame_stack.frames import square_frames
 
 CACHE_VERSION = 1
 FEATURES_FILE, MANIFEST_FILE = "features.safetensors", "manifest.json"
@@ -103,8 +104,10 @@ def _read(folder: Path, fields: dict[str, Any], frames: int) -> torch.Tensor | N
 
 
 @torch.no_grad()
-def embed_dataset(meta, camera: str, encoder: nn.Module, batch_size: int) -> torch.Tensor:
-    """Every frame of `camera`, in frame-index order, through `encoder` (kept in eval mode)."""
+def embed_dataset(meta, camera: str, encoder: nn.Module, batch_size: int,
+                  side: int | None = None) -> torch.Tensor:
+    """Every frame of `camera`, in frame-index order, squared to `side` (frame_stack/frames.py, as the
+    policy's preprocessor does) and through `encoder` (kept in eval mode)."""
     dataset = LeRobotDataset(meta.repo_id, root=meta.root)  # current frame only, every episode
     loader = torch.utils.data.DataLoader(dataset, batch_size=batch_size, shuffle=False, num_workers=0)
     device = next(encoder.parameters()).device
@@ -113,7 +116,8 @@ def embed_dataset(meta, camera: str, encoder: nn.Module, batch_size: int) -> tor
     features: torch.Tensor | None = None
     desc = f"Embedding {meta.total_frames} frames for the feature cache"
     for batch in tqdm(loader, desc=desc, unit="batch"):
-        out = encoder(batch[camera].to(device)).float().cpu()
+        frames = batch[camera].to(device)
+        out = encoder(square_frames(frames, side) if side else frames).float().cpu()
         if features is None:
             features = torch.full((meta.total_frames, out.shape[1]), float("nan"))
         features[batch["index"].long()] = out
@@ -136,10 +140,12 @@ def _write(folder: Path, fields: dict[str, Any], features: torch.Tensor) -> None
 
 
 def load_or_build(meta, camera: str, encoder: nn.Module, identity: dict[str, Any],
-                  cache_dir: Path | None = None, batch_size: int = 64) -> FeatureCache:
-    """The cache for (encoder identity, camera, dataset `meta`): read it, or embed the dataset, store it."""
+                  cache_dir: Path | None = None, batch_size: int = 64,
+                  side: int | None = None) -> FeatureCache:
+    """The cache for (encoder identity, camera, dataset `meta`): read it, or embed the dataset, store it.
+    `side`: frames are first squared to it (frame_stack/frames.py); None embeds them as they are."""
     fields = {"version": CACHE_VERSION, **identity, "camera": camera, "frames": meta.total_frames,
-              "dataset": dataset_fingerprint(Path(meta.root))}
+              "dataset": dataset_fingerprint(Path(meta.root)), **({"side": side} if side else {})}
     folder = (cache_dir or feature_cache_dir()) / cache_key(fields)
     folder.parent.mkdir(parents=True, exist_ok=True)
     lock = FileLock(folder.with_name(f".{folder.name}.lock"))
@@ -152,7 +158,7 @@ def load_or_build(meta, camera: str, encoder: nn.Module, identity: dict[str, Any
         features = _read(folder, fields, meta.total_frames)
         hit = features is not None
         if features is None:
-            features = embed_dataset(meta, camera, encoder, batch_size)
+            features = embed_dataset(meta, camera, encoder, batch_size, side)
             _write(folder, fields, features)
     finally:
         lock.release()

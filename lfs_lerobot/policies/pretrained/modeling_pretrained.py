@@ -104,7 +104,7 @@ class PretrainedEncoderPolicy(FrameStackPolicy):
                         "preprocessing": self.encoder.preprocess.identity()}
             cache_dir = Path(cfg.feature_cache_dir).expanduser() if cfg.feature_cache_dir else None
             self._cache = load_or_build(meta, self.camera_key, self.encoder, identity, cache_dir,
-                                        cfg.feature_cache_batch_size)
+                                        cfg.feature_cache_batch_size, side=self.side)
         return self._cache
 
 
