@@ -5,6 +5,7 @@
     encoder_weights/                  published pre-trained encoder checkpoints
     feature_cache/                    frozen-encoder features of a dataset
     frame_cache/                      decoded video frames of a dataset (lfs_lerobot/frame_cache.py)
+    fingerprints/                     each dataset file's sha256, memoized (lfs_lerobot/fingerprint.py)
 
 `HF_LEROBOT_HOME` is read at every call, so a script or a test may point it elsewhere.
 """
@@ -47,3 +48,7 @@ def feature_cache_dir() -> Path:
 
 def frame_cache_dir() -> Path:
     return lfs_home() / "frame_cache"
+
+
+def fingerprint_dir() -> Path:
+    return lfs_home() / "fingerprints"

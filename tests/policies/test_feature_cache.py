@@ -3,6 +3,7 @@ detection, frame stacks equal to LeRobot's own reader, and a frozen policy train
 
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import multiprocessing
@@ -156,6 +157,42 @@ def test_two_processes_building_the_same_cache_at_once_embed_it_once(meta, tmp_p
         assert worker.exitcode == 0
     assert sorted(hit for hit, _, _ in got) == [False, True]  # embedded once
     assert got[0][1] == got[1][1] and (got[0][2] == got[1][2]).all()
-    assert [p.name for p in tmp_path.iterdir() if not p.name.endswith(".lock")] == [Path(got[0][1]).name]
+    assert [p.name for p in tmp_path.iterdir() if not p.name.startswith(".")] == [Path(got[0][1]).name]
     expected = load_or_build(meta, CAMERA, tiny_encoder(), IDENTITY, tmp_path)
     assert expected.hit and torch.equal(expected.features, torch.from_numpy(got[0][2]))
+
+
+def _same_size_edit(path: Path, old: bytes, new: bytes) -> None:
+    data = path.read_bytes()
+    assert len(old) == len(new) and data.count(old) >= 1
+    path.write_bytes(data.replace(old, new, 1))
+
+
+def test_the_key_follows_the_content_so_a_same_size_edit_of_data_or_video_is_a_miss(meta, tmp_path,
+                                                                                      tiny_reacher_dataset):
+    """Edits that keep every file's size and leave it readable: the mp4's ftyp minor version and the
+    parquet footer's writer string. Names and sizes alone would have reused the stale features."""
+    copy = shutil.copytree(tiny_reacher_dataset, tmp_path / "copy")
+    copy_meta = LeRobotDatasetMetadata(REPO, root=copy)
+    cache_dir = tmp_path / "cache"
+    base = load_or_build(copy_meta, CAMERA, tiny_encoder(), IDENTITY, cache_dir)
+    assert load_or_build(copy_meta, CAMERA, tiny_encoder(), IDENTITY, cache_dir).hit
+    memo = json.loads(next((cache_dir / ".fingerprints").iterdir()).read_text())  # hashed once, stored
+    for rel, (size, _, _, sha) in memo.items():
+        content = (copy / rel).read_bytes()
+        assert (size, sha) == (len(content), hashlib.sha256(content).hexdigest())
+    video = copy / "videos" / "observation.images.fixed" / "chunk-000" / "file-000.mp4"
+    data = copy / "data" / "chunk-000" / "file-000.parquet"
+    assert {p.relative_to(copy).as_posix() for p in (video, data)} <= set(memo)
+
+    seen = {base.path}
+    for path, old, new in ((video, b"isom\x00\x00\x02\x00", b"isom\x00\x00\x02\x01"),
+                           (data, b"parquet-cpp-arrow version ", b"parquet-cpp-arrow Version ")):
+        size = path.stat().st_size
+        _same_size_edit(path, old, new)
+        assert path.stat().st_size == size
+        edited = load_or_build(LeRobotDatasetMetadata(REPO, root=copy), CAMERA, tiny_encoder(), IDENTITY,
+                               cache_dir)
+        assert not edited.hit and edited.path not in seen
+        assert torch.equal(edited.features, base.features)  # re-embedded: the frames themselves are the same
+        seen.add(edited.path)

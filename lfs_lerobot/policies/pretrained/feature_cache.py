@@ -2,7 +2,8 @@
 
 `<cache_dir>/<key>/features.safetensors` holds `features` (frames, D) in dataset frame-index order, and
 `manifest.json` the key's fields and the sha256 of that file. The key hashes the encoder's identity
-(name + weights hash), its preprocessing, the camera and the dataset's fingerprint, so any change lands
+(name + weights hash), its preprocessing, the camera and the dataset's content fingerprint (a hash of
+every meta, data and video file: lfs_lerobot/fingerprint.py, memoized beside the cache), so any change lands
 in another folder (a miss); a folder whose manifest or content hash does not check out is rebuilt.
 Reading and building hold a lock file beside the folder (`.<key>.lock`), so processes that need the
 same cache at once (the ranks of `accelerate launch`, parallel runs of a study) embed it once: the
@@ -11,7 +12,6 @@ others wait and then read it. The lock is the OS's (released when its process di
 
 from __future__ import annotations
 
-import hashlib
 import json
 import logging
 import os
@@ -27,6 +27,7 @@ from safetensors.torch import load_file, save_file
 from torch import nn
 from tqdm import tqdm
 
+from lfs_lerobot.fingerprint import dataset_fingerprint
 from lfs_lerobot.hashing import sha256_file, sha256_json
 from lfs_lerobot.paths import feature_cache_dir
 from lfs_lerobot.policies.frame_stack.frames import square_frames
@@ -35,17 +36,6 @@ CACHE_VERSION = 1
 FEATURES_FILE, MANIFEST_FILE = "features.safetensors", "manifest.json"
 
 
-def dataset_fingerprint(root: Path) -> str:
-    """Content hash of the dataset's metadata (info, stats, episodes: changes with any re-recording) plus
-    the names and sizes of its data and video files (hashing gigabytes of video each run would not pay)."""
-    digest = hashlib.sha256()
-    for folder, by_content in (("meta", True), ("data", False), ("videos", False)):
-        for path in sorted(p for p in (root / folder).rglob("*") if p.is_file()):
-            rel = path.relative_to(root).as_posix()
-            digest.update(f"{rel}:{path.stat().st_size}\n".encode())
-            if by_content:
-                digest.update(path.read_bytes())
-    return digest.hexdigest()
 
 
 def cache_key(fields: dict[str, Any]) -> str:
@@ -144,8 +134,9 @@ def load_or_build(meta, camera: str, encoder: nn.Module, identity: dict[str, Any
                   side: int | None = None) -> FeatureCache:
     """The cache for (encoder identity, camera, dataset `meta`): read it, or embed the dataset, store it.
     `side`: frames are first squared to it (frame_stack/frames.py); None embeds them as they are."""
+    memo = cache_dir / ".fingerprints" if cache_dir else None  # None: $HF_LEROBOT_HOME/lfs/fingerprints
     fields = {"version": CACHE_VERSION, **identity, "camera": camera, "frames": meta.total_frames,
-              "dataset": dataset_fingerprint(Path(meta.root)), **({"side": side} if side else {})}
+              "dataset": dataset_fingerprint(Path(meta.root), memo), **({"side": side} if side else {})}
     folder = (cache_dir or feature_cache_dir()) / cache_key(fields)
     folder.parent.mkdir(parents=True, exist_ok=True)
     lock = FileLock(folder.with_name(f".{folder.name}.lock"))
