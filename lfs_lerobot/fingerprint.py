@@ -1,8 +1,8 @@
 """Content fingerprints of LeRobot datasets: a sha256 over the sha256 of every meta, data and video file.
 
 Hashing gigabytes of video on every run would not pay, so each file's hash is computed once per file
-version and memoized in `$HF_LEROBOT_HOME/lfs/fingerprints/<root hash>.json` (paths.py; or `memo_dir`), keyed by
-its size, modification time and inode: any rewrite of a file, even one that keeps its size, makes it
+version and memoized in `$HF_LEROBOT_HOME/lfs/fingerprints/<root hash>.json` (paths.py; or `memo_dir`),
+keyed by its size, modification time and inode: any rewrite of a file, even one that keeps its size, makes it
 hashed again. (A change made while forging the modification time back is not seen.) A memo that cannot
 be written (a read-only home) only costs the hashing again.
 """

@@ -11,7 +11,9 @@ average performance over the 3 best epochs" (Hansen et al. 2023, Sec. 4.1). Here
   saved checkpoint on the same fixed seeds, FIRST_EVAL_SEED + i for episode i, in this one process
   with the envs stepped across the cores (lfs_lerobot/evaluation.py);
 - the metric: the mean of the TOP_K best evaluations of `metric` (return for DMControl, success rate
-  for Adroit and the xArm; also return / `max_return`), written to `<run>/protocol.json`.
+  for Adroit and the xArm; also return / `max_return`), written to `<run>/protocol.json`, with each
+  checkpoint's sha256 and a `provenance` block (the seeds, the dataset's fingerprint, the versions:
+  provenance.py).
 
 `protocol=final` keeps the seeds and the metric but evaluates the last checkpoint only.
 """
@@ -25,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from lfs_lerobot.evaluation import Evaluator, parallel_envs
+from lfs_lerobot.provenance import checkpoint_sha256, provenance, trained_on
 
 # Seed of the first evaluation episode: LeRobot's default seed, and past every collection seed.
 FIRST_EVAL_SEED = 1000
@@ -134,7 +137,8 @@ def evaluate_checkpoints(run_dir: Path, env: dict[str, Any], episodes: int, seed
             if not (out / "eval_info.json").is_file():  # a re-run after an interruption skips finished ones
                 evaluator = evaluator or Evaluator(env, episodes, seed, device=device)
                 evaluator.evaluate(model, out)
-            results.append(_result(out / "eval_info.json", step, steps_per_epoch))
+            results.append({**_result(out / "eval_info.json", step, steps_per_epoch),
+                            "checkpoint_sha256": checkpoint_sha256(model)})
     finally:
         if evaluator is not None:
             evaluator.close()
@@ -176,6 +180,8 @@ def run_protocol(run_dir: Path, env: dict[str, Any], plan: Schedule, config: Pro
     results = evaluate_checkpoints(run_dir, env, config.eval_episodes, FIRST_EVAL_SEED, plan.steps_per_epoch,
                                    device)
     summary = summarize(results, config.metric, config.max_return)
+    seeds = list(range(FIRST_EVAL_SEED, FIRST_EVAL_SEED + config.eval_episodes))
+    summary["provenance"] = provenance(seeds, dataset_root=trained_on(checkpoints(run_dir)[-1]))
     (run_dir / "protocol.json").write_text(json.dumps(summary, indent=2))
     print("\n" + report(summary) + f"\n(written to {run_dir / 'protocol.json'})")
     return summary

@@ -59,3 +59,46 @@ def image(row: dict) -> np.ndarray:
 
 def scalar(row: dict) -> float:
     return row["Scalars:scalars"][0]
+
+
+# ----------------------------------------------------------------------------- provenance, written out
+
+
+def _sha256(path: Path) -> str:
+    import hashlib
+
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def expected_fingerprint(root: Path) -> str:
+    """A dataset's content fingerprint: sha256 of 'relative path:sha256' lines of meta/, data/, videos/."""
+    import hashlib
+
+    lines = "".join(f"{p.relative_to(root).as_posix()}:{_sha256(p)}\n"
+                    for folder in ("meta", "data", "videos")
+                    for p in sorted(q for q in (Path(root) / folder).rglob("*") if q.is_file()))
+    return hashlib.sha256(lines.encode()).hexdigest()
+
+
+def expected_checkpoint_sha256(model_dir: Path) -> str:
+    import hashlib
+
+    lines = "".join(f"{p.relative_to(model_dir).as_posix()}:{_sha256(p)}\n"
+                    for p in sorted(q for q in Path(model_dir).rglob("*") if q.is_file()))
+    return hashlib.sha256(lines.encode()).hexdigest()
+
+
+def assert_versions(versions: dict) -> None:
+    """The recorded versions are those of the modules this process imports."""
+    from importlib.metadata import version
+
+    import dm_control
+    import lerobot
+    import mujoco
+    import torch
+
+    assert versions["torch"] == torch.__version__.split("+")[0]  # without the local build tag
+    assert versions["mujoco"] == mujoco.__version__
+    assert versions["lerobot"] == lerobot.__version__
+    assert versions["dm_control"] == version("dm-control") and Path(dm_control.__file__).is_file()
+    assert versions["lfs_lerobot"] == version("lerobot_policy_lfs")

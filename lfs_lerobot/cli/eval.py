@@ -15,6 +15,7 @@ from lfs_lerobot.cli.resolve import resolve_dataset
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.presets import PresetError
 from lfs_lerobot.protocol import FIRST_EVAL_SEED, ProtocolConfig, lerobot_eval_flags
+from lfs_lerobot.provenance import eval_seeds_of, provenance
 from lfs_lerobot.robot.evaluate import (
     PolicyAgent,
     ScriptedAgent,
@@ -134,8 +135,9 @@ def run_on_robot(values: dict[str, str]) -> int:
         results = run_trials(robot, agent, trials, length, seed=as_int(values, "seed", FIRST_EVAL_SEED))
     finally:
         robot.disconnect()
+    seeds = [r.seed for r in results] if all(r.seed is not None for r in results) else None  # twin only
     report = summarize(results, {"robot": values["robot"], "task": config.task, "policy": values["policy"],
-                                 "episode_length": length})
+                                 "episode_length": length, "provenance": provenance(seeds, model_dir)})
     print("\n" + format_table(report) + f"\n\nResults: {write_report(report, output)}")
     return 0
 
@@ -150,6 +152,10 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
     output_dir = next(a.split("=", 1)[1] for a in args if a.startswith("--output_dir="))
     info_file = Path(output_dir) / "eval_info.json"
     if code == 0 and info_file.is_file():
+        flags = [a for a in args + passthrough if a.startswith(("--seed=", "--eval.n_episodes="))]
+        record = provenance(eval_seeds_of(flags), pretrained_dir(values["policy"]),
+                            resolve_dataset(values).root if "dataset" in values else None)
+        (Path(output_dir) / "provenance.json").write_text(json.dumps(record, indent=2))
         overall = json.loads(info_file.read_text())["overall"]
         print(f"\nEvaluation over {overall['n_episodes']} episodes: mean return "
               f"{overall['avg_sum_reward']:.1f}, success {overall['pc_success']:.0f}%  ({info_file})")

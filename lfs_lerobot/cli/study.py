@@ -16,9 +16,10 @@ from typing import Any
 
 from lfs_lerobot.cli import collect, record, train
 from lfs_lerobot.cli.args import Command
-from lfs_lerobot.cli.resolve import ENV_OVERRIDES
+from lfs_lerobot.cli.resolve import ENV_OVERRIDES, resolve_dataset
 from lfs_lerobot.presets import PresetError, load_preset
 from lfs_lerobot.protocol import FIRST_EVAL_SEED, TOP_K
+from lfs_lerobot.provenance import dataset_record, versions
 
 COMMAND = Command(
     name="study",
@@ -117,7 +118,9 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
     text = table(study, results)
     (output_dir / "study.md").write_text(text + "\n")
     oracle = oracle_on_eval_seeds(study, selection, output_dir)
-    (output_dir / "study.json").write_text(json.dumps({"study": study, "results": results, "oracle": oracle},
-                                                      indent=2))
+    # Each run's protocol.json holds its seeds and checkpoint hashes; the study adds data and versions.
+    provenance = {**dataset_record(resolve_dataset(selection).root), "versions": versions()}
+    (output_dir / "study.json").write_text(json.dumps({"study": study, "provenance": provenance,
+                                                       "results": results, "oracle": oracle}, indent=2))
     print("\n" + text + f"\n\n(written to {output_dir / 'study.md'} and study.json)")
     return 0

@@ -3,6 +3,7 @@
 import json
 
 import pytest
+from support import assert_versions, expected_checkpoint_sha256, expected_fingerprint
 
 from lfs_lerobot.cli import main, study
 from lfs_lerobot.presets import load_preset
@@ -25,8 +26,19 @@ def test_study_trains_every_policy_and_seed_and_tabulates(tmp_path, monkeypatch,
     out = tmp_path / "study"
     args = ["study", "study=tiny", f"output_dir={out}", f"root={tmp_path / 'data'}", "device=cpu"]
     assert main(args) == 0
-    results = json.loads((out / "study.json").read_text())["results"]
+    written = json.loads((out / "study.json").read_text())
+    results = written["results"]
     assert sorted(results) == ["lfs", "lfs_aug"] and all(len(runs) == 2 for runs in results.values())
+    data = tmp_path / "data"
+    assert written["provenance"]["dataset_fingerprint"] == expected_fingerprint(data)
+    assert_versions(written["provenance"]["versions"])
+    for policy, runs in results.items():
+        for seed, run in zip((1, 2), runs, strict=True):
+            model = out / f"{policy}-seed{seed}" / "checkpoints" / f"{run['evaluations'][-1]['step']:06d}"
+            assert run["evaluations"][-1]["checkpoint_sha256"] == expected_checkpoint_sha256(
+                model / "pretrained_model")
+            assert run["provenance"]["eval_seeds"] == [1000]
+            assert run["provenance"]["dataset_fingerprint"] == expected_fingerprint(data)
     markdown = (out / "study.md").read_text()
     assert "| lfs_aug |" in markdown and "seed 2" in markdown
     # A second run reuses the finished runs (no training: the run folders are untouched).

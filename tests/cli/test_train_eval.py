@@ -5,7 +5,7 @@ import shlex
 import shutil
 
 import pytest
-from support import read_rrd
+from support import assert_versions, expected_checkpoint_sha256, expected_fingerprint, read_rrd
 
 from lfs_lerobot.cli import main
 from lfs_lerobot.cli.train import lerobot_train_args
@@ -45,6 +45,11 @@ def test_train_then_eval_round_trip(tmp_path, tiny_reacher_dataset, capsys):
     assert code == 0
     info = json.loads((tmp_path / "eval" / "eval_info.json").read_text())
     assert info["overall"]["n_episodes"] == 2
+    record = json.loads((tmp_path / "eval" / "provenance.json").read_text())
+    assert record["eval_seeds"] == [1000, 1001] and record["checkpoint"] == str(model)
+    assert record["checkpoint_sha256"] == expected_checkpoint_sha256(model)
+    assert record["dataset_fingerprint"] == expected_fingerprint(tiny_reacher_dataset)
+    assert_versions(record["versions"])
     rows = read_rrd(rrd)
     for episode in (0, 1):  # one entity tree per evaluation episode, every step's frame and action
         assert len(rows[f"/episode_{episode}/camera/fixed"]) == 12
@@ -85,7 +90,7 @@ def test_paper_protocol_evaluates_every_checkpoint_at_its_epoch(tmp_path, tiny_r
     for evaluation, step in zip(report["evaluations"], (6, 12), strict=True):
         info = json.loads((run_dir / "protocol" / f"step_{step:06d}" / "eval_info.json").read_text())
         assert evaluation["return"] == info["overall"]["avg_sum_reward"]
-        assert evaluation["episodes"] == 2 == len(info["per_episode"])
+        assert evaluation["episodes"] == 2 == len(info["per_task"][0]["metrics"]["sum_rewards"])
 
 
 def test_top3_of_five_evaluations_that_are_not_the_last_three(tmp_path, tiny_walker_dataset):
@@ -121,4 +126,15 @@ def test_top3_of_five_evaluations_that_are_not_the_last_three(tmp_path, tiny_wal
     assert summary["top_k_mean"] == pytest.approx(expected)
     assert summary["top_k_mean"] != pytest.approx(sum(returns[-3:]) / 3)  # not the last three
     assert summary["normalized_top_k_mean"] == pytest.approx(expected / 1000)
-    assert json.loads((run_dir / "protocol.json").read_text())["top_k_mean"] == summary["top_k_mean"]
+    written = json.loads((run_dir / "protocol.json").read_text())
+    assert written["top_k_mean"] == summary["top_k_mean"]
+
+    # Provenance, read back: the seeds lerobot-eval used, each checkpoint's hash, the data, the versions.
+    hashes = [e["checkpoint_sha256"] for e in written["evaluations"]]
+    assert hashes[0] == expected_checkpoint_sha256(run_dir / "checkpoints" / "000001" / "pretrained_model")
+    assert hashes == [hashes[0], hashes[1]] * 2 + [hashes[0]] and hashes[0] != hashes[1]
+    record = written["provenance"]
+    assert record["eval_seeds"] == [1000, 1001]
+    assert record["dataset_root"] == str(tiny_walker_dataset)
+    assert record["dataset_fingerprint"] == expected_fingerprint(tiny_walker_dataset)
+    assert_versions(record["versions"])

@@ -3,6 +3,7 @@
 import json
 
 import pytest
+from support import assert_versions, expected_checkpoint_sha256, expected_fingerprint
 
 from lfs_lerobot.cli import main
 from lfs_lerobot.cli.train import lerobot_train_args
@@ -34,6 +35,12 @@ def test_train_then_evaluate_on_the_twin_writes_the_results(twin_dataset, tmp_pa
     assert report["trials"] == 2 and report["episode_length"] == 8
     assert [t["seed"] for t in report["per_trial"]] == [1000, 1001]
     assert all(t["judged_by"] == "detector" for t in report["per_trial"])
+    record = report["provenance"]
+    assert record["eval_seeds"] == [1000, 1001]
+    assert record["checkpoint_sha256"] == expected_checkpoint_sha256(model)
+    assert record["dataset_root"] == str(twin_dataset)
+    assert record["dataset_fingerprint"] == expected_fingerprint(twin_dataset)
+    assert_versions(record["versions"])
     assert "xarm7_sim pick:" in capsys.readouterr().out
 
 
@@ -79,3 +86,6 @@ def test_scripted_eval_on_the_twin_matches_an_independent_replay(tmp_path):
     assert [t["success"] for t in report["per_trial"]] == replayed
     assert [t["seed"] for t in report["per_trial"]] == [1000 + i for i in range(trials)]
     assert report["success_rate"] == sum(replayed) / trials and 0 < sum(replayed) < trials
+    assert report["provenance"]["eval_seeds"] == [1000 + i for i in range(trials)]
+    assert "checkpoint_sha256" not in report["provenance"]  # the scripted demonstrator has none
+    assert_versions(report["provenance"]["versions"])

@@ -1,0 +1,69 @@
+"""What every evaluation result records about how it was made, so a number can be traced and redone:
+the evaluation seeds, the checkpoint's hash, the training dataset's content fingerprint, and the
+versions of lfs-lerobot, LeRobot, torch, MuJoCo and dm_control."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+from lfs_lerobot.encoders.weights import sha256_file
+
+DISTRIBUTIONS = {"lfs_lerobot": "lerobot_policy_lfs", "lerobot": "lerobot", "torch": "torch",
+                 "mujoco": "mujoco", "dm_control": "dm-control"}
+
+
+def versions() -> dict[str, str | None]:
+    found: dict[str, str | None] = {}
+    for name, distribution in DISTRIBUTIONS.items():
+        try:
+            found[name] = metadata.version(distribution)
+        except metadata.PackageNotFoundError:
+            found[name] = None
+    return found
+
+
+def checkpoint_sha256(model_dir: Path) -> str:
+    """sha256 over (name, sha256) of every file of a pretrained_model folder (weights, config, processors)."""
+    digest = hashlib.sha256()
+    for path in sorted(p for p in Path(model_dir).rglob("*") if p.is_file()):
+        digest.update(f"{path.relative_to(model_dir).as_posix()}:{sha256_file(path)}\n".encode())
+    return digest.hexdigest()
+
+
+def trained_on(model_dir: Path) -> Path | None:
+    """The dataset folder the checkpoint was trained on (its train_config.json), if it is here."""
+    config = Path(model_dir) / "train_config.json"
+    if not config.is_file():
+        return None
+    root = (json.loads(config.read_text()).get("dataset") or {}).get("root")
+    return Path(root) if root and Path(root, "meta", "info.json").is_file() else None
+
+
+def dataset_record(root: Path | None) -> dict[str, Any]:
+    if root is None:
+        return {"dataset_root": None, "dataset_fingerprint": None}
+    from lfs_lerobot.fingerprint import dataset_fingerprint
+
+    return {"dataset_root": str(root), "dataset_fingerprint": dataset_fingerprint(root)}
+
+
+def provenance(eval_seeds: list[int] | None, model_dir: Path | None = None,
+               dataset_root: Path | None = None) -> dict[str, Any]:
+    """The provenance block of one evaluation result: the checkpoint's fields when `model_dir` is given
+    (`dataset_root` then defaults to the dataset it was trained on)."""
+    record: dict[str, Any] = {"eval_seeds": eval_seeds}
+    if model_dir is not None:
+        record.update(checkpoint=str(model_dir), checkpoint_sha256=checkpoint_sha256(model_dir))
+        dataset_root = dataset_root or trained_on(model_dir)
+    return {**record, **dataset_record(dataset_root), "versions": versions()}
+
+
+def eval_seeds_of(eval_args: list[str]) -> list[int]:
+    """lerobot-eval's seeds from its flags: `--seed` for the first episode, one more per episode."""
+    flags = dict(a[2:].split("=", 1) for a in eval_args if a.startswith("--") and "=" in a)
+    first, episodes = int(flags.get("seed", 1000)), int(flags.get("eval.n_episodes", 1))
+    return list(range(first, first + episodes))
