@@ -115,6 +115,7 @@ def test_dataset_video_frames_are_close_to_the_rendered_frames(tiny_reacher_data
     assert 10 * np.log10(1 / mse) > 25  # PSNR in dB: lossy video, same images
 
 
+@pytest.mark.slow
 def test_kill_minus_nine_then_resume_gives_exactly_n_episodes(tmp_path, tiny_reacher_dataset):
     root = tmp_path / "killed"
     tests_dir = str(Path(__file__).parent)

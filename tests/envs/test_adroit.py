@@ -104,6 +104,7 @@ def test_success_needs_more_than_the_threshold_of_goal_steps_and_then_stays(monk
     assert env._goal_steps == 0
 
 
+@pytest.mark.slow
 def test_collecting_pen_keeps_only_successful_episodes_with_state_and_both_cameras(tmp_path):
     from lerobot.datasets import LeRobotDataset
 

@@ -1,5 +1,6 @@
 import mujoco
 import numpy as np
+import pytest
 
 from lfs_lerobot.envs.dmc import DmcEnv
 from lfs_lerobot.oracles.factory import make_oracle
@@ -15,6 +16,7 @@ def episode_return(env, policy, seed, steps=100):
     return total
 
 
+@pytest.mark.slow
 def test_reacher_oracle_is_clearly_better_than_random():
     env = DmcEnv("reacher_easy", cameras=["fixed"], image_size=16, action_repeat=2)
     oracle = make_oracle(load_preset("dataset", "dmc_reacher_easy")["oracle"])
@@ -53,7 +55,5 @@ def test_reaches_targets_near_the_base():
 
 
 def test_unknown_oracle_kind_lists_the_valid_ones():
-    import pytest
-
     with pytest.raises(ValueError, match="reacher_ik"):
         make_oracle({"kind": "nope"})

@@ -82,6 +82,7 @@ class KilledAt:
         return self.env.step(action)
 
 
+@pytest.mark.slow
 def test_a_killed_or_extended_training_gives_the_uninterrupted_result(tmp_path):
     settings = {"steps": 120, "seed": 0, "start_steps": 30, "batch_size": 16, "checkpoint_every": 40}
 
@@ -104,12 +105,14 @@ def test_a_killed_or_extended_training_gives_the_uninterrupted_result(tmp_path):
     assert all(torch.equal(from_scratch[k], extended[k]) for k in from_scratch)
 
 
+@pytest.mark.slow
 def test_a_checkpoint_further_than_the_preset_is_left_alone(lerobot_home):
     oracle = make_oracle(SPEC)  # 300 steps
     checkpoint = oracle.checkpoint_path()
     assert checkpoint.name.endswith(".training.pt")
     env = dmc_training_env("reacher_easy", action_repeat=2, episode_length=50)
-    train_sac(env, steps=400, seed=0, start_steps=100, checkpoint=checkpoint, checkpoint_every=100)
+    train_sac(env, steps=400, seed=0, start_steps=100, batch_size=16, checkpoint=checkpoint,
+              checkpoint_every=100)
     assert torch.load(checkpoint, weights_only=True)["next_step"] == 400
     assert oracle.checkpoint_path() is None  # a 300-step training would start from scratch
     assert make_oracle({**SPEC, "steps": 500}).checkpoint_path() == checkpoint  # a longer one continues

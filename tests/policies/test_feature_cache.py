@@ -142,6 +142,7 @@ def _build_in_another_process(root: str, cache_dir: str, start, results) -> None
     results.put((cache.hit, str(cache.path), cache.features.numpy()))
 
 
+@pytest.mark.slow
 def test_two_processes_building_the_same_cache_at_once_embed_it_once(meta, tmp_path):
     """As the ranks of `accelerate launch` do: one embeds, the other waits and reads it."""
     context = multiprocessing.get_context("spawn")

@@ -98,6 +98,7 @@ def evaluate_like_lerobot_eval(policy, pre, post, frames: list[dict]) -> torch.T
     return action
 
 
+@pytest.mark.slow
 def test_lfs_aug_trains_on_a_480x640_camera_of_a_two_camera_15fps_dataset_and_evaluates(
     foreign_dataset, tmp_path
 ):
@@ -132,6 +133,7 @@ def test_lfs_aug_trains_on_a_480x640_camera_of_a_two_camera_15fps_dataset_and_ev
     assert not torch.allclose(evaluate_like_lerobot_eval(policy, pre, post, centre), evaluated)
 
 
+@pytest.mark.slow
 def test_a_frozen_pretrained_encoder_trains_on_the_other_camera_with_its_feature_cache(
     foreign_dataset, tmp_path
 ):

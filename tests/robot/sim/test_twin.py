@@ -121,12 +121,13 @@ def test_under_lerobot_record_a_new_scene_starts_after_episode_length_commands(t
 def test_a_slow_recording_loop_still_gets_a_new_scene_after_its_episode_time(twin):
     import time
 
-    robot = twin("reach", episode_length=50, fps=100)  # lerobot-record's episode: 0.5 s
+    # lerobot-record's episode: 2 s (+ half a period), long enough for a loaded machine to stay in time.
+    robot = twin("reach", episode_length=100, fps=50)
     robot.get_observation()
     robot.send_action({"delta_x": 0.0, "delta_y": 0.0, "delta_z": 0.0})
     robot.get_observation()
     assert robot.episode_index == 0  # in time: the same scene
-    time.sleep(0.6)  # the loop fell behind and lerobot-record ended the episode
+    time.sleep(2.1)  # the loop fell behind and lerobot-record ended the episode
     robot.get_observation()
     assert robot.episode_index == 1 and robot.steps == 0
 
