@@ -25,6 +25,7 @@ from lfs_lerobot.dataset_meta import read_metadata, write_metadata
 from lfs_lerobot.envs.configuration_envs import LfsEnvConfig
 from lfs_lerobot.envs.factory import make_env, make_env_config
 from lfs_lerobot.oracles.factory import Oracle, make_oracle
+from lfs_lerobot.presets import PresetError
 
 MAX_ATTEMPTS = 10  # seeds tried per slot when only successful episodes are kept
 
@@ -42,8 +43,11 @@ class CollectionPlan:
     workers: int = 1
 
     def settings(self) -> dict[str, Any]:
-        """What determines the data: two runs with equal settings produce identical datasets."""
-        return {k: v for k, v in asdict(self).items() if k not in ("root", "workers")}
+        """What determines the data: two runs with equal settings produce identical datasets. The
+        oracle's file location (`path`) is not one: its content is pinned by sha256 (and recorded)."""
+        settings = {k: v for k, v in asdict(self).items() if k not in ("root", "workers")}
+        settings["oracle"] = {k: v for k, v in settings["oracle"].items() if k != "path"}
+        return settings
 
 
 # ----------------------------------------------------------------------------- rollouts
@@ -140,21 +144,30 @@ def _staged_slots(root: Path) -> set[int]:
     return {int(p.stem.split("_")[1]) for p in _staging_dir(root).glob("episode_*[0-9].npz")}
 
 
-def _prepare_staging(plan: CollectionPlan) -> None:
+def _check_staging(plan: CollectionPlan) -> None:
+    """An interrupted collection staged with other settings is an error (nothing is written)."""
     staging = _staging_dir(plan.root)
-    staging.mkdir(parents=True, exist_ok=True)
     plan_file = staging / "plan.json"
     settings = json.loads(json.dumps(plan.settings()))
     if plan_file.is_file():
         previous = json.loads(plan_file.read_text())
         if previous != settings:
-            raise ValueError(
-                f"An interrupted collection with other settings is staged at {staging}. "
-                f"Staged: {previous}. Requested: {settings}. Run it again with the staged settings to "
-                f"resume it, or delete {staging} to start over."
+            keys = sorted(set(previous) | set(settings))
+            differ = "; ".join(f"{k}: staged {previous.get(k)}, requested {settings.get(k)}"
+                               for k in keys if previous.get(k) != settings.get(k))
+            raise PresetError(
+                f"An interrupted collection with other settings is staged at {staging} ({differ}). Run it "
+                f"again with the staged settings to resume it, or delete {staging} to start over."
             )
-    else:
-        plan_file.write_text(json.dumps(settings, indent=2))
+
+
+def _prepare_staging(plan: CollectionPlan) -> None:
+    _check_staging(plan)
+    staging = _staging_dir(plan.root)
+    staging.mkdir(parents=True, exist_ok=True)
+    plan_file = staging / "plan.json"
+    if not plan_file.is_file():
+        plan_file.write_text(json.dumps(json.loads(json.dumps(plan.settings())), indent=2))
     for leftover in staging.glob("*.tmp.npz"):  # a worker killed mid-write
         leftover.unlink()
 
@@ -264,16 +277,21 @@ def collect(plan: CollectionPlan) -> Path:
         if existing["settings"] == json.loads(json.dumps(plan.settings())):
             print(f"Dataset already complete at {plan.root} ({plan.episodes} episodes); nothing to do.")
             return plan.root
-        raise ValueError(
-            f"A dataset with other settings already exists at {plan.root} (collected with "
-            f"{existing['settings']}). Pass root=<another folder> or delete {plan.root}."
+        settings = json.loads(json.dumps(plan.settings()))
+        differ = "; ".join(f"{k}: there {existing['settings'].get(k)}, requested {settings.get(k)}"
+                           for k in sorted(settings) if existing["settings"].get(k) != settings.get(k))
+        raise PresetError(
+            f"A dataset with other settings already exists at {plan.root} ({differ}). Pass "
+            f"root=<another folder> or delete {plan.root}."
         )
     if plan.root.exists():
-        raise ValueError(f"{plan.root} exists but is not a dataset made by `lerobot collect`; "
+        raise PresetError(f"{plan.root} exists but is not a dataset made by `lerobot collect`; "
                          "pass root=<another folder> or delete it.")
-    _prepare_staging(plan)
-    # Built once here before any worker starts: an oracle trained on first use (sac) trains once.
+    _check_staging(plan)
+    # Built once here before any worker starts: an oracle trained on first use (sac) trains once. And
+    # before anything is written: a missing or rejected oracle file leaves no folder behind.
     oracle_info = make_oracle(plan.oracle).describe()
+    _prepare_staging(plan)
     summaries = _collect_missing(plan)
     _build_dataset(plan, summaries, oracle_info)
     shutil.rmtree(_staging_dir(plan.root))

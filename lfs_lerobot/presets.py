@@ -17,8 +17,17 @@ PRESET_KINDS = {"dataset": "datasets_cfg", "policy": "policies", "robot": "robot
 _PACKAGE_DIR = Path(__file__).resolve().parent
 
 
-class PresetError(ValueError):
+class UserError(Exception):
+    """Something the user can fix (a value, a file, a package); the message says how. The `lerobot`
+    command prints it alone, with no traceback, and exits with code 2."""
+
+
+class PresetError(UserError, ValueError):
     """A preset name, key or value that the user got wrong; the message says how to fix it."""
+
+
+class MissingPackageError(UserError, ImportError):
+    """An optional package (camera, teleoperator or robot SDK) is not installed; the message says how."""
 
 
 def preset_dir(kind: str) -> Path:

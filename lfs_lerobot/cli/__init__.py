@@ -16,7 +16,7 @@ import sys
 
 from lfs_lerobot.cli.args import parse
 from lfs_lerobot.plugin import register_all
-from lfs_lerobot.presets import PresetError
+from lfs_lerobot.presets import UserError
 
 SUBCOMMANDS = ("collect", "train", "eval", "viz", "study", "report", "record")
 
@@ -50,7 +50,7 @@ def main(argv: list[str] | None = None) -> int:
             print("\n" + module.explain(parsed.values))
             return 0
         return module.run(parsed.values, parsed.passthrough)
-    except PresetError as error:
+    except UserError as error:  # a bad value, a missing file or package: the message, no traceback
         print(f"error: {error}", file=sys.stderr)
         return 2
 

@@ -2,9 +2,134 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import re
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
 
-from lfs_lerobot.presets import PRESET_KINDS, PresetError, preset_names
+from lfs_lerobot.presets import PRESET_KINDS, PresetError, load_preset, preset_names
+
+# Frames below 25 px crash LeRobot's video encoder (SVT-AV1) with SIGFPE, killing the process.
+MIN_IMAGE_SIZE, MAX_IMAGE_SIZE = 25, 4096
+DEVICES = ("cpu", "cuda", "mps")
+
+
+@dataclass(frozen=True)
+class Value:
+    """What a key accepts: `check(text)` returns normally or raises ValueError saying what is wrong."""
+
+    expected: str
+    check: Callable[[str], object]
+
+
+def integer(low: int | None = None, high: int | None = None, why: str = "") -> Value:
+    def check(text: str) -> None:
+        number = int(text)
+        if (low is not None and number < low) or (high is not None and number > high):
+            raise ValueError
+    bounds = f" >= {low}" if high is None else f" from {low} to {high}"
+    return Value(f"a whole number{bounds if low is not None else ''}{why}", check)
+
+
+def number(low: float, strict: bool = False) -> Value:
+    def check(text: str) -> None:
+        value = float(text)
+        if not (value > low if strict else value >= low) or value != value or value == float("inf"):
+            raise ValueError
+    return Value(f"a finite number {'>' if strict else '>='} {low:g}", check)
+
+
+def _boolean(text: str) -> None:
+    if text.lower() not in ("true", "false", "1", "0", "yes", "no"):
+        raise ValueError
+
+
+def one_of(*choices: str) -> Value:
+    def check(text: str) -> None:
+        if text not in choices:
+            raise ValueError
+    return Value(f"one of {', '.join(choices)}", check)
+
+
+def _device(text: str) -> None:
+    if not re.fullmatch(r"cpu|mps|cuda(:\d+)?", text):
+        raise ValueError
+
+
+def preset(kind: str) -> Value:
+    def check(text: str) -> None:
+        load_preset(kind, text)  # PresetError names the valid presets
+
+    return Value(f"a {kind} preset", check)
+
+
+def existing(what: str = "file or folder") -> Value:
+    def check(text: str) -> None:
+        path = Path(text).expanduser()
+        if not (path.is_dir() if what == "folder" else path.is_file() if what == "file" else path.exists()):
+            raise ValueError(f"no such {what}")
+    return Value(f"an existing {what}", check)
+
+
+def folder_path() -> Value:
+    """A folder to use or create: anything but an existing file."""
+    def check(text: str) -> None:
+        if not text or Path(text).expanduser().is_file():
+            raise ValueError("a file is there, not a folder")
+    return Value("a folder path (it may not exist yet)", check)
+
+
+def new_file(suffix: str) -> Value:
+    def check(text: str) -> None:
+        path = Path(text).expanduser()
+        if path.suffix != suffix:
+            raise ValueError(f"the file name must end in {suffix}")
+        if not path.resolve().parent.is_dir():
+            raise ValueError(f"its folder {path.resolve().parent} does not exist")
+        if path.is_dir():
+            raise ValueError("a folder is there, not a file")
+    return Value(f"a {suffix} file path in an existing folder", check)
+
+
+def new_folder() -> Value:
+    def check(text: str) -> None:
+        if not text:
+            raise ValueError
+        if Path(text).expanduser().exists():
+            raise ValueError("it already exists")
+    return Value("a folder that does not exist yet (pass output_dir=<new folder>, or --resume=true to "
+                 "continue that run)", check)
+
+
+def _repo_id(text: str) -> None:
+    if not re.fullmatch(r"[\w.-]+/[\w.-]+", text):
+        raise ValueError
+
+
+def _name(text: str) -> None:
+    if not text.strip():
+        raise ValueError
+
+
+BOOLEAN = Value("true or false", _boolean)
+DEVICE = Value(f"{', '.join(DEVICES)} or cuda:N", _device)
+IMAGE_SIZE = integer(MIN_IMAGE_SIZE, MAX_IMAGE_SIZE, " (pixels; LeRobot's video encoder needs at least 25)")
+# What each key accepts, the same in every subcommand unless the command says otherwise (Command.values).
+VALUES: dict[str, Value] = {
+    "dataset": preset("dataset"), "policy": preset("policy"), "robot": preset("robot"),
+    "study": preset("study"), "augment": preset("policy"),
+    "episodes": integer(1), "workers": integer(1), "seed": integer(0), "steps": integer(1),
+    "epochs": integer(1), "batch_size": integer(1), "num_workers": integer(0),
+    "eval_every_epochs": integer(1), "eval_episodes": integer(1), "trials": integer(1), "episode": integer(0),
+    "image_size": IMAGE_SIZE, "episode_length": integer(1),
+    "action_noise": number(0.0), "lr": number(0.0, strict=True), "reset_time_s": number(0.0),
+    "keep_only_successful": BOOLEAN, "random_weights": BOOLEAN, "serve": BOOLEAN, "push": BOOLEAN,
+    "device": DEVICE, "protocol": one_of("paper", "final"), "task": one_of("reach", "pick"),
+    "root": folder_path(), "output_dir": folder_path(), "encoder_weights": existing(),
+    "oracle_path": existing("file"), "save": new_file(".rrd"), "viz": new_file(".rrd"),
+    "repo_id": Value("a Hub id owner/name", _repo_id),
+    "camera": Value("a camera name", _name),
+}
 
 
 @dataclass
@@ -15,6 +140,25 @@ class Command:
     required: tuple[str, ...] = ()
     passthrough: str | None = None  # the LeRobot script that receives --dotted.flags
     epilog: str = ""  # a closing paragraph of the help
+    values: dict[str, Value] = field(default_factory=dict)  # this command's own meaning of a key
+
+    def value(self, key: str) -> Value | None:
+        return self.values.get(key, VALUES.get(key))
+
+    def check(self, key: str, text: str) -> None:
+        """Raise a PresetError naming the key, what it accepts and where the help is."""
+        kind = self.value(key)
+        if kind is None:
+            return
+        try:
+            kind.check(text)
+        except PresetError as error:
+            raise PresetError(f"{key}={text}: {error}") from None
+        except (ValueError, TypeError) as error:
+            ours = str(error) and not str(error).startswith(("invalid literal", "could not convert"))
+            why = f"{error}; " if ours else ""  # our reason, not int()'s or float()'s
+            raise PresetError(f"{key}={text}: {why}expected {kind.expected}. "
+                              f"See `lerobot {self.name} --help`.") from None
 
     def help(self) -> str:
         flags = " [--dotted.flag=value ...]" if self.passthrough else ""
@@ -54,6 +198,7 @@ def parse(command: Command, argv: list[str]) -> Parsed:
         if key not in command.keys:
             raise PresetError(f"Unknown key '{key}' for `lerobot {command.name}`. Valid keys: "
                               f"{', '.join(command.keys)}. See `lerobot {command.name} --help`.")
+        command.check(key, value)
         values[key] = value
     missing = [k for k in command.required if k not in values]
     if missing:

@@ -25,6 +25,8 @@ COMMAND = Command(
                           "multisampling: for CPU-sized datasets); evaluation renders the same way",
         "keep_only_successful": "true/false: retry seeds until the oracle succeeds",
         "action_noise": "std of noise added to executed actions, labels stay the oracle's (DART)",
+        "oracle_path": "the oracle's expert file, for a machine that cannot download it (dapg: "
+                       "hand_dapg's <task>-v0.pickle; checked against its pinned sha256)",
     },
     required=("dataset",),
 )
@@ -47,10 +49,16 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
     episodes = as_int(values, "episodes", options.get("episodes", 100))
     if episodes < 1:
         raise PresetError(f"episodes={episodes}: need at least 1 episode.")
+    oracle = dict(preset["oracle"])
+    if "oracle_path" in values:
+        if oracle.get("kind") != "dapg":
+            raise PresetError(f"oracle_path= applies to the dapg oracle (the adroit_* presets); "
+                              f"preset '{name}' uses {oracle.get('kind')}, which needs no file.")
+        oracle["path"] = str(Path(values["oracle_path"]).expanduser().resolve())
     plan = CollectionPlan(
         preset=name,
         env=env_settings(name, values),
-        oracle=preset["oracle"],
+        oracle=oracle,
         episodes=episodes,
         seed=as_int(values, "seed", options.get("seed", 0)),
         keep_only_successful=as_bool(values, "keep_only_successful",

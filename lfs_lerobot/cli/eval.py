@@ -10,7 +10,7 @@ import draccus
 from lerobot.envs.configs import EnvConfig
 from lerobot.robots.utils import make_robot_from_config
 
-from lfs_lerobot.cli.args import Command, as_int, flag_value
+from lfs_lerobot.cli.args import Command, Value, as_int, flag_value
 from lfs_lerobot.cli.resolve import resolve_dataset
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.presets import PresetError
@@ -54,13 +54,62 @@ COMMAND = Command(
 )
 
 
-def pretrained_dir(policy: str) -> Path:
-    path = Path(policy)
+def find_pretrained(path: Path) -> Path | None:
     for candidate in (path, path / "pretrained_model", path / "checkpoints" / "last" / "pretrained_model"):
         if (candidate / "config.json").is_file():
             return candidate
-    raise PresetError(f"policy={policy}: no trained policy there (looked for config.json in {path}, "
-                      f"{path}/pretrained_model and {path}/checkpoints/last/pretrained_model).")
+    return None
+
+
+def checkpoint_problem(model_dir: Path) -> str | None:
+    """Why a pretrained_model folder cannot be loaded (unreadable config, weights missing or damaged)."""
+    try:
+        config = json.loads((model_dir / "config.json").read_text())
+        if not isinstance(config, dict) or "type" not in config:
+            return "its config.json names no policy type"
+    except (OSError, ValueError) as error:
+        return f"its config.json does not read ({error})"
+    weights = model_dir / "model.safetensors"
+    if not weights.is_file():
+        return "it has no model.safetensors"
+    try:
+        from safetensors import safe_open
+
+        with safe_open(str(weights), framework="pt") as f:
+            for key in f.keys():  # noqa: SIM118 - safe_open is not a dict
+                f.get_slice(key)  # every tensor's header entry, offsets inside the file
+    except Exception as error:  # truncated or overwritten
+        return f"its model.safetensors is damaged ({str(error)[:100]})"
+    return None
+
+
+def _check_policy(text: str) -> None:
+    if text == "scripted":
+        return
+    path = Path(text).expanduser()
+    model_dir = find_pretrained(path)
+    if model_dir is None:
+        raise ValueError(f"no trained policy there (no config.json in {path}, {path}/pretrained_model or "
+                         f"{path}/checkpoints/last/pretrained_model)")
+    problem = checkpoint_problem(model_dir)
+    if problem:
+        raise ValueError(f"the checkpoint {model_dir} cannot be loaded: {problem}; train it again, or copy "
+                         "the whole pretrained_model folder")
+
+
+COMMAND.values.update(policy=Value("a run folder of `lerobot train`, a pretrained_model folder, or "
+                                   "scripted (robot=xarm7_sim)", _check_policy))
+
+
+def pretrained_dir(policy: str) -> Path:
+    try:
+        _check_policy(policy)
+    except ValueError as error:
+        raise PresetError(f"policy={policy}: {error}.") from None
+    found = find_pretrained(Path(policy).expanduser())
+    if found is None:
+        raise PresetError("policy=scripted is the twin's scripted demonstrator: it has no checkpoint.")
+    return found
 
 
 def run_folder(model_dir: Path) -> Path:
@@ -90,8 +139,16 @@ def lerobot_eval_args(values: dict[str, str]) -> list[str]:
     if "viz" in values and batch_size != 1:
         raise PresetError("viz= records from one env; leave batch_size= unset (or 1) with viz=.")
     output_dir = Path(values.get("output_dir", run_folder(model_dir) / f"eval_{episodes}ep"))
+    env = recorded_env(values, model_dir)
+    inputs = json.loads((model_dir / "config.json").read_text()).get("input_features", {})
+    needed = sorted(k for k in inputs if k.startswith("observation.images."))
+    rendered = [f"observation.images.{c}" for c in env.get("cameras", [])]
+    if any(k not in rendered for k in needed):
+        raise PresetError(f"policy={values['policy']} reads {', '.join(needed)}, but the evaluation env "
+                          f"renders {', '.join(rendered) or 'no camera'}: evaluate it on the dataset it was "
+                          "trained on (leave dataset= out), or on one recorded with those cameras.")
     args = [f"--policy.path={model_dir}"]
-    args += [f"--env.{k}={flag_value(v)}" for k, v in recorded_env(values, model_dir).items()]
+    args += [f"--env.{k}={flag_value(v)}" for k, v in env.items()]
     args += lerobot_eval_flags(episodes, batch_size, as_int(values, "seed", FIRST_EVAL_SEED))
     args.append(f"--output_dir={output_dir}")
     if "device" in values:
@@ -118,6 +175,9 @@ def run_on_robot(values: dict[str, str]) -> int:
     elif "image_size" in values:
         overrides["image_size"] = as_int(values, "image_size")
     fields = robot_fields(values["robot"], values["task"], {k: v for k, v in overrides.items() if v})
+    from lfs_lerobot.optional import require_all, robot_packages
+
+    require_all(robot_packages(fields))  # before anything connects
     if "episode_length" in values and fields["type"] == "xarm_sim":
         fields["episode_length"] = as_int(values, "episode_length")
     config = make_robot_config(fields)

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from lfs_lerobot import dataset_meta
-from lfs_lerobot.cli.args import Command, as_bool, as_int
+from lfs_lerobot.cli.args import Command, as_bool, as_int, one_of
 from lfs_lerobot.cli.resolve import default_root, env_settings
 from lfs_lerobot.dataset_meta import recorded_episodes
 from lfs_lerobot.lerobot_scripts import run_script
@@ -42,6 +42,7 @@ COMMAND = Command(
     },
     required=("task",),
     passthrough="lerobot-record",
+    values={"teleop": one_of(*TELEOPS)},
 )
 
 
@@ -70,6 +71,9 @@ class RecordPlan:
                 "teleop=scripted reads the twin's privileged state; on the real arm use "
                 "keyboard_ee, gamepad or spacemouse."
             )
+        from lfs_lerobot.optional import require_all, robot_packages, teleop_packages
+
+        require_all(robot_packages(self.fields) + teleop_packages(self.teleop))  # before lerobot-record
         self.task = task
         self.episodes = as_int(values, "episodes", options.get("episodes", 10))
         if self.episodes < 1:

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from lfs_lerobot.dataset_meta import read_metadata
+from lfs_lerobot.dataset_meta import METADATA_FILE, read_metadata
 from lfs_lerobot.envs.render_quality import RENDER_QUALITIES
 from lfs_lerobot.paths import dataset_dir
 from lfs_lerobot.presets import PresetError, load_preset
@@ -14,6 +14,7 @@ from lfs_lerobot.presets import PresetError, load_preset
 # Overrides that change the recorded observations, so they get their own dataset folder.
 ENV_OVERRIDES = ("image_size", "episode_length", "render_quality")
 INT_OVERRIDES = ("image_size", "episode_length")
+DMC_CONTROL_STEPS = 1000  # dm_control's time limit, in control steps, for every suite task used here
 
 
 def env_settings(name: str, values: dict[str, str]) -> dict[str, Any]:
@@ -28,6 +29,12 @@ def env_settings(name: str, values: dict[str, str]) -> dict[str, Any]:
     if env.get("render_quality", "default") not in RENDER_QUALITIES:
         raise PresetError(f"render_quality={env['render_quality']}: valid settings are "
                           f"{', '.join(RENDER_QUALITIES)}.")
+    if env.get("type") == "lfs_dmc":  # dm_control ends every episode after 1000 control steps
+        longest = DMC_CONTROL_STEPS // int(env.get("action_repeat", 1))
+        if int(env["episode_length"]) > longest:
+            raise PresetError(f"episode_length={env['episode_length']}: DMControl episodes end after "
+                              f"{DMC_CONTROL_STEPS} control steps, so with action_repeat "
+                              f"{env.get('action_repeat', 1)} at most {longest} policy steps.")
     return env
 
 
@@ -68,7 +75,9 @@ def resolve_dataset(values: dict[str, str]) -> DatasetRef:
     root = Path(values["root"]) if "root" in values else default_root(name, values)
     metadata = read_metadata(root)
     if metadata is None:
+        where = f"root={values['root']}: not a dataset of preset '{name}'" if "root" in values else \
+            f"No dataset for preset '{name}' at {root}"
         raise PresetError(
-            f"No dataset for preset '{name}' at {root}. Make it with: `{collect_command(name, values)}`."
+            f"{where} (no {METADATA_FILE}). Make it with: `{collect_command(name, values)}`."
         )
     return DatasetRef(name, root, metadata)

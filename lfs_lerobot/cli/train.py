@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import json
 import shlex
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,7 +19,7 @@ from typing import Any
 from lerobot.configs import PreTrainedConfig
 
 from lfs_lerobot import protocol
-from lfs_lerobot.cli.args import Command, as_bool, as_float, as_int, flag_value
+from lfs_lerobot.cli.args import Command, as_bool, as_float, as_int, flag_value, new_folder
 from lfs_lerobot.cli.resolve import DatasetRef, resolve_dataset
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.policies.pretrained.configuration_pretrained import ENCODER_NAMES
@@ -64,6 +65,7 @@ COMMAND = Command(
     "ProtocolConfig (lfs_lerobot/protocol.py); the policy preset, then the dataset preset, then the "
     "command line override them. With policy= and dataset=, --help (or explain=true) lists every value "
     "of that run and where it came from.",
+    values={"output_dir": new_folder()},  # root=: resolve_dataset names the collect command
 )
 
 
@@ -131,6 +133,13 @@ def encoder_overrides(policy_type: str, values: dict[str, str]) -> dict[str, obj
     if as_bool(values, "random_weights", False):
         overrides["random_weights"] = True
     return overrides
+
+
+def dataset_cameras(dataset: DatasetRef) -> list[str]:
+    """The camera names of a dataset (from LeRobot's info.json: observation.images.<camera>)."""
+    info = json.loads((dataset.root / "meta" / "info.json").read_text())
+    prefix = "observation.images."
+    return [key[len(prefix):] for key in info.get("features", {}) if key.startswith(prefix)]
 
 
 class RunSettings:
@@ -215,6 +224,12 @@ class TrainPlan:
         self.seed = self.settings.training["seed"].value
         random_weights = self.settings.policy.get("random_weights")
         marker = "-random-weights" if random_weights and random_weights.value else ""
+        if "camera" in values:
+            cameras = dataset_cameras(self.dataset)
+            if values["camera"] not in cameras and values["camera"] not in [f"observation.images.{c}"
+                                                                           for c in cameras]:
+                raise PresetError(f"camera={values['camera']}: the dataset at {self.dataset.root} has "
+                                  f"cameras {', '.join(cameras)}; pass one of them.")
         self.output_dir = Path(values.get("output_dir", f"runs/{values['policy']}{marker}-{self.dataset.name}"
                                                         f"-seed{self.seed}"))
         self.frame_cache = as_bool(values, "frame_cache", True)

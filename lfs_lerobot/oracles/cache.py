@@ -16,6 +16,11 @@ import torch
 
 from lfs_lerobot.hashing import sha256_json
 from lfs_lerobot.paths import oracle_dir
+from lfs_lerobot.presets import UserError
+
+
+class DamagedCacheError(UserError):
+    """A cached oracle file that cannot be read back."""
 
 
 def cache_path(kind: str, settings: dict[str, Any], suffix: str = ".pt") -> Path:
@@ -38,3 +43,16 @@ def cached_weights(kind: str, settings: dict[str, Any], train: Callable[[], dict
         save_atomically({**train(), "settings": settings}, path)
     return path
 
+
+def load_cached(path: Path) -> dict[str, Any]:
+    """A cached file, read with `weights_only=True`; a damaged one is an error saying what to do."""
+    try:
+        saved = torch.load(path, weights_only=True)
+        if not isinstance(saved, dict):
+            raise ValueError(f"it holds a {type(saved).__name__}, not a dict")
+        return saved
+    except Exception as error:  # truncated, overwritten, not a torch file at all
+        raise DamagedCacheError(
+            f"The cached oracle {path} is damaged ({type(error).__name__}: {str(error)[:120]}). Delete that "
+            "file and run the command again: the oracle is trained anew (the dataset preset says how long)."
+        ) from None

@@ -22,7 +22,7 @@ from tqdm import tqdm
 
 from lfs_lerobot.envs.factory import dmc_training_env
 from lfs_lerobot.hashing import sha256_file
-from lfs_lerobot.oracles.cache import cache_path, cached_weights, save_atomically
+from lfs_lerobot.oracles.cache import cache_path, cached_weights, load_cached, save_atomically
 
 
 def _mlp(inputs: int, outputs: int, hidden: int = 256) -> nn.Sequential:
@@ -171,7 +171,7 @@ class SacOracle:
         self.action_repeat, self.episode_length = int(action_repeat), int(episode_length)
         self.path = self._cached_or_trained()
         self.sha256 = sha256_file(self.path)
-        saved = torch.load(self.path, weights_only=True)
+        saved = load_cached(self.path)
         self.actor = Actor(saved["state_dim"], saved["action_dim"])
         self.actor.load_state_dict(saved["actor"])
         self.actor.eval()

@@ -20,6 +20,7 @@ import numpy as np
 import torch
 from lerobot.configs.policies import PreTrainedConfig
 
+from lfs_lerobot.presets import PresetError
 from lfs_lerobot.protocol import FIRST_EVAL_SEED
 from lfs_lerobot.robot.features import STATE_KEYS, TASK_DESCRIPTIONS, action_keys
 from lfs_lerobot.robot.sim.expert import ScriptedExpert
@@ -50,13 +51,13 @@ class PolicyAgent:
         self.keys = action_keys(task)
         width = config.output_features["action"].shape[0]
         if width != len(self.keys):
-            raise ValueError(
+            raise PresetError(
                 f"The policy in {model_dir} outputs {width} action values, but task {task} takes "
                 f"{len(self.keys)} ({', '.join(self.keys)}): was it trained on the other task?"
             )
         self.image_key = f"observation.images.{camera}"
         if self.image_key not in config.input_features:
-            raise ValueError(
+            raise PresetError(
                 f"The policy in {model_dir} reads {', '.join(config.input_features)}, not this "
                 f"robot's camera {self.image_key}; set the robot preset's camera_name to match."
             )

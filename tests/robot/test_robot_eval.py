@@ -49,8 +49,11 @@ def test_policy_for_the_other_task_is_refused(twin_dataset, tmp_path, capsys):
     assert main(["train", "policy=lfs", "dataset=xarm_pick", f"root={twin_dataset}", "steps=1",
                  "batch_size=4", "num_workers=0", f"output_dir={run}", "device=cpu", "protocol=final",
                  "eval_episodes=1"]) == 0
-    with pytest.raises(ValueError, match="outputs 4 action values, but task reach takes 3"):
-        main(["eval", f"policy={run}", "robot=xarm7_sim", "task=reach", "trials=1", "episode_length=2"])
+    capsys.readouterr()
+    args = ["eval", f"policy={run}", "robot=xarm7_sim", "task=reach", "trials=1", "episode_length=2"]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "outputs 4 action values, but task reach takes 3" in err and "Traceback" not in err
 
 
 def test_scripted_eval_on_the_twin_matches_an_independent_replay(tmp_path):

@@ -1,0 +1,118 @@
+"""Every key of every `lerobot` subcommand given wrong values (wrong type, out of range, unknown name,
+missing or wrong kind of file): exit code 2, one short line naming the key, no traceback, nothing run.
+
+The bad values are written here per key, independently of the CLI's own tables; a key added to a
+subcommand without bad values here fails `test_every_key_of_every_subcommand_has_bad_values`.
+"""
+
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+
+import pytest
+import torch
+from safetensors.torch import save_file
+
+from lfs_lerobot.cli import SUBCOMMANDS, main
+
+MISSING, A_FILE, A_FOLDER, CHECKPOINT = "<missing>", "<file>", "<folder>", "<checkpoint>"
+
+# key -> wrong values, the same meaning in every subcommand unless BAD_IN overrides it.
+BAD = {
+    "dataset": ["no_such_dataset"], "policy": ["no_such_policy"], "robot": ["no_such_robot"],
+    "study": ["no_such_study"], "augment": ["no_such_policy"],
+    "episodes": ["ten", "0", "-3", "2.5"], "workers": ["two", "0"], "seed": ["x", "-1"],
+    "steps": ["many", "0"], "epochs": ["1.5", "0"], "batch_size": ["big", "0"], "num_workers": ["-1", "a"],
+    "eval_every_epochs": ["0", "b"], "eval_episodes": ["0", "c"], "trials": ["0", "d"],
+    "episode": ["-1", "first"],
+    "image_size": ["7", "24", "0", "99999", "big"],  # 7: SIGFPE in the video encoder before validation
+    "episode_length": ["0", "-5", "long"],
+    "action_noise": ["-0.1", "nan", "inf", "loud"], "lr": ["0", "-1e-3", "fast", "nan"],
+    "reset_time_s": ["-1", "soon"],
+    "keep_only_successful": ["maybe", "2"], "random_weights": ["perhaps"], "serve": ["sometimes"],
+    "push": ["later"],
+    "device": ["tpu", "gpu", "cuda:x"], "protocol": ["best"], "task": ["push"], "teleop": ["joystick"],
+    "root": [A_FILE], "output_dir": [A_FILE], "encoder_weights": [MISSING],
+    "oracle_path": [MISSING, A_FOLDER],
+    "save": ["out.txt", f"{MISSING}/out.rrd", A_FOLDER + ".rrd"], "viz": ["out.txt", f"{MISSING}/out.rrd"],
+    "repo_id": ["no_slash", "a/b/c"], "camera": [""],
+}
+BAD_IN = {
+    ("train", "output_dir"): [A_FOLDER, A_FILE],  # train needs a new folder
+    ("eval", "policy"): [MISSING, A_FOLDER, CHECKPOINT],  # no checkpoint there; a damaged one
+}
+# The required keys, valid, for the other keys' cases (never robot=xarm7: nothing may reach an arm).
+BASE = {
+    "collect": {"dataset": "dmc_reacher_easy"},
+    "train": {"policy": "lfs", "dataset": "dmc_reacher_easy"},
+    "eval": {"policy": CHECKPOINT + "-good"},
+    "viz": {"dataset": "dmc_reacher_easy"},
+    "study": {"study": "reacher_cpu"},
+    "record": {"task": "reach", "robot": "xarm7_sim"},
+}
+
+
+def command(name: str):
+    return importlib.import_module(f"lfs_lerobot.cli.{name}").COMMAND
+
+
+def test_every_key_of_every_subcommand_has_bad_values():
+    for name in SUBCOMMANDS:
+        missing = [key for key in command(name).keys if (name, key) not in BAD_IN and key not in BAD]
+        assert not missing, f"lerobot {name}: no bad values written for {missing}"
+
+
+def _checkpoint(folder: Path, damaged: bool) -> Path:
+    folder.mkdir(parents=True)
+    (folder / "config.json").write_text('{"type": "lfs"}')
+    save_file({"w": torch.zeros(64)}, folder / "model.safetensors")
+    if damaged:
+        data = (folder / "model.safetensors").read_bytes()
+        (folder / "model.safetensors").write_bytes(data[: len(data) // 2])
+    return folder
+
+
+def _concrete(value: str, tmp: Path) -> str:
+    replacements = {
+        MISSING: str(tmp / "does" / "not" / "exist"),
+        A_FILE: str(tmp / "a_file.txt"),
+        A_FOLDER: str(tmp / "a_folder"),
+        CHECKPOINT + "-good": str(tmp / "good_checkpoint"),
+        CHECKPOINT: str(tmp / "damaged_checkpoint"),
+    }
+    for token, path in replacements.items():
+        if value.startswith(token):
+            return path + value[len(token):]
+    return value
+
+
+CASES = [(name, key, bad) for name in SUBCOMMANDS for key in command(name).keys
+         for bad in BAD_IN.get((name, key), BAD.get(key, []))]
+
+
+@pytest.fixture(scope="module")
+def paths(tmp_path_factory) -> Path:
+    tmp = tmp_path_factory.mktemp("bad")
+    (tmp / "a_file.txt").write_text("not a folder")
+    (tmp / "a_folder").mkdir()
+    (tmp / "a_folder.rrd").mkdir()
+    _checkpoint(tmp / "good_checkpoint", damaged=False)
+    _checkpoint(tmp / "damaged_checkpoint", damaged=True)
+    return tmp
+
+
+@pytest.mark.parametrize(("name", "key", "bad"), CASES, ids=[f"{n}-{k}={b}" for n, k, b in CASES])
+def test_a_bad_value_is_one_line_naming_the_key_with_exit_code_2(name, key, bad, paths, capsys):
+    base = {k: _concrete(v, paths) for k, v in BASE[name].items() if k != key}
+    value = _concrete(bad, paths)
+    before = sorted(p.relative_to(paths).as_posix() for p in paths.rglob("*"))
+    code = main([name, *(f"{k}={v}" for k, v in base.items()), f"{key}={value}"])
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert code == 2, (out, err)
+    assert len(lines) == 1 and lines[0].startswith("error: "), err
+    assert f"{key}={value}" in lines[0] or f"{key}=" in lines[0], lines[0]
+    assert "Traceback" not in err and len(lines[0]) < 600
+    assert out == ""  # nothing started (no "Equivalent LeRobot command", no collection)
+    assert sorted(p.relative_to(paths).as_posix() for p in paths.rglob("*")) == before  # nothing written
