@@ -10,7 +10,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from lfs_lerobot.encoders.weights import sha256_file
+from lfs_lerobot.fingerprint import dataset_fingerprint
+from lfs_lerobot.hashing import sha256_file
 
 DISTRIBUTIONS = {"lfs_lerobot": "lerobot_policy_lfs", "lerobot": "lerobot", "torch": "torch",
                  "mujoco": "mujoco", "dm_control": "dm-control"}
@@ -46,8 +47,6 @@ def trained_on(model_dir: Path) -> Path | None:
 def dataset_record(root: Path | None) -> dict[str, Any]:
     if root is None:
         return {"dataset_root": None, "dataset_fingerprint": None}
-    from lfs_lerobot.fingerprint import dataset_fingerprint
-
     return {"dataset_root": str(root), "dataset_fingerprint": dataset_fingerprint(root)}
 
 

@@ -12,10 +12,6 @@ import pytest
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
-# The tests' networks are tiny: one intra-op thread per process (this one and every lerobot-train /
-# lerobot-eval it starts). On a 2-core machine shared with other work, torch's default thread pool
-# spends most of its time waiting (SAC's reproducibility test: 30 s -> 5 s).
-os.environ.setdefault("OMP_NUM_THREADS", "1")
 # Whatever a test leaves in $HF_LEROBOT_HOME (caches, fingerprint memos) goes to a folder of its own,
 # never into the user's datasets; set before LeRobot reads it at import.
 _HOME = tempfile.mkdtemp(prefix="lfs-lerobot-tests-home-")

@@ -12,7 +12,7 @@ def test_presets_are_found(kind):
 def test_every_dataset_preset_configures_its_env_and_names_an_oracle_or_a_recording(name):
     """The env fields are accepted by the EnvConfig they name (an unknown or misspelled field fails
     here), and the oracle kind by make_oracle's table."""
-    from lfs_lerobot.collect import make_env_config
+    from lfs_lerobot.envs.factory import make_env_config
     from lfs_lerobot.plugin import register_all
 
     register_all()  # the lfs_xarm_sim env type

@@ -111,6 +111,33 @@ def _name(text: str) -> None:
         raise ValueError
 
 
+def listed(each: Value) -> Value:
+    """Comma-separated values, each one `each`."""
+    def check(text: str) -> None:
+        items = text.split(",")
+        if not all(items):
+            raise ValueError("an empty item")
+        for item in items:
+            try:
+                each.check(item)
+            except ValueError as error:
+                raise ValueError(f"{item}: {error or 'not ' + each.expected}") from None
+    return Value(f"comma-separated: each {each.expected}", check)
+
+
+def _file_name(text: str) -> None:
+    if not re.fullmatch(r"[\w.-]+", text) or text in (".", ".."):
+        raise ValueError
+
+
+def _render_quality(text: str) -> None:
+    # deferred: render_quality.py imports MuJoCo (seconds), which parsing key=value must not need
+    from lfs_lerobot.envs.render_quality import RENDER_QUALITIES
+
+    if text not in RENDER_QUALITIES:
+        raise ValueError(f"valid settings are {', '.join(RENDER_QUALITIES)}")
+
+
 BOOLEAN = Value("true or false", _boolean)
 DEVICE = Value(f"{', '.join(DEVICES)} or cuda:N", _device)
 IMAGE_SIZE = integer(MIN_IMAGE_SIZE, MAX_IMAGE_SIZE, " (pixels; LeRobot's video encoder needs at least 25)")
@@ -124,11 +151,15 @@ VALUES: dict[str, Value] = {
     "image_size": IMAGE_SIZE, "episode_length": integer(1),
     "action_noise": number(0.0), "lr": number(0.0, strict=True), "reset_time_s": number(0.0),
     "keep_only_successful": BOOLEAN, "random_weights": BOOLEAN, "serve": BOOLEAN, "push": BOOLEAN,
+    "explain": BOOLEAN, "frame_cache": BOOLEAN,
     "device": DEVICE, "protocol": one_of("paper", "final"), "task": one_of("reach", "pick"),
     "root": folder_path(), "output_dir": folder_path(), "encoder_weights": existing(),
     "oracle_path": existing("file"), "save": new_file(".rrd"), "viz": new_file(".rrd"),
     "repo_id": Value("a Hub id owner/name", _repo_id),
     "camera": Value("a camera name", _name),
+    "studies": listed(preset("study")), "study_dirs": listed(existing("folder")),
+    "name": Value("a file name (letters, digits, _ . -)", _file_name),
+    "render_quality": Value("a render setting (default or fast)", _render_quality),
 }
 
 

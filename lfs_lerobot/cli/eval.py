@@ -9,10 +9,12 @@ from pathlib import Path
 import draccus
 from lerobot.envs.configs import EnvConfig
 from lerobot.robots.utils import make_robot_from_config
+from safetensors import safe_open
 
 from lfs_lerobot.cli.args import Command, Value, as_int, flag_value
 from lfs_lerobot.cli.resolve import resolve_dataset
 from lfs_lerobot.lerobot_scripts import run_script
+from lfs_lerobot.optional import require_all, robot_packages
 from lfs_lerobot.presets import PresetError
 from lfs_lerobot.protocol import FIRST_EVAL_SEED, ProtocolConfig, lerobot_eval_flags
 from lfs_lerobot.provenance import eval_seeds_of, provenance
@@ -73,8 +75,6 @@ def checkpoint_problem(model_dir: Path) -> str | None:
     if not weights.is_file():
         return "it has no model.safetensors"
     try:
-        from safetensors import safe_open
-
         with safe_open(str(weights), framework="pt") as f:
             for key in f.keys():  # noqa: SIM118 - safe_open is not a dict
                 f.get_slice(key)  # every tensor's header entry, offsets inside the file
@@ -175,8 +175,6 @@ def run_on_robot(values: dict[str, str]) -> int:
     elif "image_size" in values:
         overrides["image_size"] = as_int(values, "image_size")
     fields = robot_fields(values["robot"], values["task"], {k: v for k, v in overrides.items() if v})
-    from lfs_lerobot.optional import require_all, robot_packages
-
     require_all(robot_packages(fields))  # before anything connects
     if "episode_length" in values and fields["type"] == "xarm_sim":
         fields["episode_length"] = as_int(values, "episode_length")

@@ -18,6 +18,7 @@ from lfs_lerobot.cli.args import Command, as_bool, as_int, one_of
 from lfs_lerobot.cli.resolve import default_root, env_settings
 from lfs_lerobot.dataset_meta import recorded_episodes
 from lfs_lerobot.lerobot_scripts import run_script
+from lfs_lerobot.optional import require_all, robot_packages, teleop_packages
 from lfs_lerobot.presets import PresetError, load_preset
 from lfs_lerobot.robot.features import TASK_DESCRIPTIONS
 from lfs_lerobot.robot.robot_preset import robot_fields, robot_flags
@@ -71,8 +72,6 @@ class RecordPlan:
                 "teleop=scripted reads the twin's privileged state; on the real arm use "
                 "keyboard_ee, gamepad or spacemouse."
             )
-        from lfs_lerobot.optional import require_all, robot_packages, teleop_packages
-
         require_all(robot_packages(self.fields) + teleop_packages(self.teleop))  # before lerobot-record
         self.task = task
         self.episodes = as_int(values, "episodes", options.get("episodes", 10))

@@ -31,12 +31,14 @@ BAD = {
     "action_noise": ["-0.1", "nan", "inf", "loud"], "lr": ["0", "-1e-3", "fast", "nan"],
     "reset_time_s": ["-1", "soon"],
     "keep_only_successful": ["maybe", "2"], "random_weights": ["perhaps"], "serve": ["sometimes"],
-    "push": ["later"],
+    "push": ["later"], "explain": ["verbose"], "frame_cache": ["on-disk"],
     "device": ["tpu", "gpu", "cuda:x"], "protocol": ["best"], "task": ["push"], "teleop": ["joystick"],
     "root": [A_FILE], "output_dir": [A_FILE], "encoder_weights": [MISSING],
     "oracle_path": [MISSING, A_FOLDER],
     "save": ["out.txt", f"{MISSING}/out.rrd", A_FOLDER + ".rrd"], "viz": ["out.txt", f"{MISSING}/out.rrd"],
     "repo_id": ["no_slash", "a/b/c"], "camera": [""],
+    "studies": ["no_such_study", "reacher_cpu,nope", "reacher_cpu,"], "study_dirs": [MISSING, A_FILE],
+    "name": ["a/b", "", ".."], "render_quality": ["best", "FAST"],
 }
 BAD_IN = {
     ("train", "output_dir"): [A_FOLDER, A_FILE],  # train needs a new folder
@@ -50,6 +52,7 @@ BASE = {
     "viz": {"dataset": "dmc_reacher_easy"},
     "study": {"study": "reacher_cpu"},
     "record": {"task": "reach", "robot": "xarm7_sim"},
+    "report": {"studies": "reacher_cpu"},
 }
 
 

@@ -90,16 +90,16 @@ def test_paper_protocol_evaluates_every_checkpoint_at_its_epoch(tmp_path, tiny_r
     for evaluation, step in zip(report["evaluations"], (6, 12), strict=True):
         info = json.loads((run_dir / "protocol" / f"step_{step:06d}" / "eval_info.json").read_text())
         assert evaluation["return"] == info["overall"]["avg_sum_reward"]
-        assert evaluation["episodes"] == 2 == len(info["per_task"][0]["metrics"]["sum_rewards"])
+        assert evaluation["episodes"] == 2 and [e["seed"] for e in info["per_episode"]] == [1000, 1001]
 
 
 def test_top3_of_five_evaluations_that_are_not_the_last_three(tmp_path, tiny_walker_dataset):
-    """Two trained models A, B placed as checkpoints A B A B A, evaluated end to end by lerobot-eval:
+    """Two trained models A, B placed as checkpoints A B A B A, evaluated end to end by LeRobot's eval loop:
     copies score the same on the fixed seeds, and the reported mean is of the 3 best, whichever of A
     and B is better (A: steps 1, 3, 5; B: steps 2, 4 plus one A), never of the last 3."""
     from lfs_lerobot.cli.train import TrainPlan
     from lfs_lerobot.lerobot_scripts import run_script
-    from lfs_lerobot.protocol import run_protocol
+    from lfs_lerobot.protocol import ProtocolConfig, Schedule, run_protocol
 
     trained = tmp_path / "trained"
     plan = TrainPlan({"policy": "lfs", "dataset": "dmc_walker_stand", "root": str(tiny_walker_dataset),
@@ -111,14 +111,15 @@ def test_top3_of_five_evaluations_that_are_not_the_last_three(tmp_path, tiny_wal
     order = "ABABA"
     for step, name in enumerate(order, start=1):
         shutil.copytree(models[name], run_dir / "checkpoints" / f"{step:06d}")
-    summary = run_protocol(run_dir, plan.lerobot_eval_args(), steps_per_epoch=1.0, metric="return",
-                           max_return=1000)
+    config = ProtocolConfig(protocol="paper", eval_episodes=2, metric="return", max_return=1000)
+    summary = run_protocol(run_dir, plan.dataset.metadata["env"], Schedule(5, 1, 1.0), config, device="cpu")
 
     returns = [e["return"] for e in summary["evaluations"]]
     assert [e["step"] for e in summary["evaluations"]] == [1, 2, 3, 4, 5]
-    for step, value in enumerate(returns, start=1):  # what lerobot-eval wrote for each checkpoint
+    for step, value in enumerate(returns, start=1):  # what LeRobot's eval loop gave each checkpoint
         info = json.loads((run_dir / "protocol" / f"step_{step:06d}" / "eval_info.json").read_text())
         assert value == info["overall"]["avg_sum_reward"]
+        assert [e["seed"] for e in info["per_episode"]] == [1000, 1001]
     a, b = returns[0], returns[1]
     assert returns == pytest.approx([a, b, a, b, a], abs=1e-6)  # same weights, same seeds, same return
     assert a != pytest.approx(b, abs=1e-3)  # A and B differ (walker's reward is dense)
@@ -129,7 +130,7 @@ def test_top3_of_five_evaluations_that_are_not_the_last_three(tmp_path, tiny_wal
     written = json.loads((run_dir / "protocol.json").read_text())
     assert written["top_k_mean"] == summary["top_k_mean"]
 
-    # Provenance, read back: the seeds lerobot-eval used, each checkpoint's hash, the data, the versions.
+    # Provenance, read back: the seeds the episodes ran on, each checkpoint's hash, the data, the versions.
     hashes = [e["checkpoint_sha256"] for e in written["evaluations"]]
     assert hashes[0] == expected_checkpoint_sha256(run_dir / "checkpoints" / "000001" / "pretrained_model")
     assert hashes == [hashes[0], hashes[1]] * 2 + [hashes[0]] and hashes[0] != hashes[1]

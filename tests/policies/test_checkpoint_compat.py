@@ -51,7 +51,10 @@ def test_an_old_config_loads_with_the_same_fields_and_values(tmp_path):
     config = PreTrainedConfig.from_pretrained(tmp_path)
     assert type(config).__name__ == "LfsAugConfig"
     config.save_pretrained(tmp_path / "saved_again")  # what lerobot-train writes today
-    assert json.loads((tmp_path / "saved_again" / "config.json").read_text()) == json.loads(CONFIG_JSON)
+    again = json.loads((tmp_path / "saved_again" / "config.json").read_text())
+    # One field added since, at its default: square frames at or below 256 px are used as they are.
+    assert again == {**json.loads(CONFIG_JSON), "image_size": None}
+    assert config.frame_side == 64
 
 
 def test_the_policy_it_builds_takes_the_old_weights_strictly(tmp_path):
