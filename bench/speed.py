@@ -266,7 +266,8 @@ def report(command: str, train, loader, evaluation, render, inference, batch_siz
     lines = [f"Produced by `{command}`", "",
              "# Speed: training step, data loader, evaluation, rendering, inference", "",
              f"Machine: {os.cpu_count()} cores, {cpu_model()}; torch {torch.__version__} "
-             f"({torch.get_num_threads()} threads); every row below measured in this one run, side by side.",
+             f"({torch.get_num_threads()} threads); every row below measured in this one run, side by side; "
+             f"load average at the end {os.getloadavg()[0]:.1f} (other jobs on the machine slow every row).",
              "", f"## Training step (lfs_aug, batch {batch_size}, frame stack 3)", "",
              "| frame | GFLOP / iteration | plain path s/it | default path s/it | speed-up | plain GFLOP/s "
              "| default GFLOP/s | fp32 matmul GFLOP/s | default / matmul | paper (GPU, different machine) |",
