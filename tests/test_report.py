@@ -86,7 +86,8 @@ def test_report_command_rebuilds_from_study_folders(tmp_path, capsys):
                  "name=table", f"output_dir={tmp_path / 'out'}"])
     assert code == 0
     assert (tmp_path / "out" / "table.md").read_text().startswith("Produced by `lerobot report studies=")
-    code = main(["report", "studies=reacher_cpu", f"study_dirs={tmp_path / 'none'}"])
+    (tmp_path / "unfinished").mkdir()  # a study folder without study.json
+    code = main(["report", "studies=reacher_cpu", f"study_dirs={tmp_path / 'unfinished'}"])
     assert code == 2
     assert "No finished study" in capsys.readouterr().err
 

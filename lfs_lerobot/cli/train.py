@@ -22,6 +22,7 @@ from lfs_lerobot import protocol
 from lfs_lerobot.cli.args import Command, as_bool, as_float, as_int, flag_value, new_folder
 from lfs_lerobot.cli.resolve import DatasetRef, resolve_dataset
 from lfs_lerobot.lerobot_scripts import run_script
+from lfs_lerobot.plugin import register_all
 from lfs_lerobot.policies.pretrained.configuration_pretrained import ENCODER_NAMES
 from lfs_lerobot.presets import PresetError, load_preset
 from lfs_lerobot.protocol import ProtocolConfig, Schedule
@@ -150,6 +151,7 @@ class RunSettings:
     """
 
     def __init__(self, values: dict[str, str]):
+        register_all()  # the policy types' configs, also when called outside `lerobot` (scripts, tests)
         self.policy_preset, self.dataset_preset = values["policy"], values["dataset"]
         policy_preset = load_preset("policy", self.policy_preset)
         dataset_preset = load_preset("dataset", self.dataset_preset)

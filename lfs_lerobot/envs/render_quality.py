@@ -8,11 +8,12 @@ image size. A dataset records the setting, so its policies are evaluated on fram
 
 from __future__ import annotations
 
-import mujoco
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # the configs import this module; MuJoCo loads only when an env renders
+    import mujoco
 
 RENDER_QUALITIES = ("default", "fast")
-# mujoco.Renderer scene flags that "fast" turns off (dm_control names them "shadow", "reflection").
-FAST_OFF_FLAGS = (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION)
 
 
 def check_render_quality(quality: str) -> str:
@@ -27,5 +28,8 @@ def fast_model(model: mujoco.MjModel) -> None:
 
 
 def fast_scene(scene: mujoco.MjvScene) -> None:
-    for flag in FAST_OFF_FLAGS:
+    """Shadows and reflections off (dm_control's render flags "shadow" and "reflection")."""
+    import mujoco  # deferred: see above
+
+    for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION):
         scene.flags[flag] = 0

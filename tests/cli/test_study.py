@@ -3,10 +3,11 @@
 import json
 
 import pytest
+import yaml
 from support import assert_versions, expected_checkpoint_sha256, expected_fingerprint
 
-from lfs_lerobot.cli import main, study
-from lfs_lerobot.presets import load_preset
+from lfs_lerobot import presets
+from lfs_lerobot.cli import main
 
 pytestmark = pytest.mark.slow
 
@@ -19,10 +20,11 @@ TINY_STUDY = {
 
 
 def test_study_trains_every_policy_and_seed_and_tabulates(tmp_path, monkeypatch, capsys):
-    def presets(kind, name):
-        return TINY_STUDY if kind == "study" else load_preset(kind, name)
-
-    monkeypatch.setattr(study, "load_preset", presets)
+    studies = tmp_path / "studies"  # a real preset file, found as `study=tiny` like the shipped ones
+    studies.mkdir()
+    (studies / "tiny.yaml").write_text(yaml.safe_dump(TINY_STUDY))
+    shipped = presets.preset_dir
+    monkeypatch.setattr(presets, "preset_dir", lambda kind: studies if kind == "study" else shipped(kind))
     out = tmp_path / "study"
     args = ["study", "study=tiny", f"output_dir={out}", f"root={tmp_path / 'data'}", "device=cpu"]
     assert main(args) == 0

@@ -22,8 +22,9 @@ def test_train_then_eval_round_trip(tmp_path, tiny_reacher_dataset, capsys):
     code = main(["train", *args])
     assert code == 0
     printed = capsys.readouterr().out
-    line = next(x for x in printed.splitlines() if x.strip().startswith("lerobot-train "))
-    assert shlex.split(line) == ["lerobot-train", *expected]  # copied into a shell, it is the same command
+    line = next(x for x in printed.splitlines() if x.strip().startswith("LFS_FRAME_CACHE=1 lerobot-train "))
+    # Copied into a shell, it is the same command, with the frame cache's variable in its environment.
+    assert shlex.split(line) == ["LFS_FRAME_CACHE=1", "lerobot-train", *expected]
     assert f"--output_dir={run_dir}" in expected
     model = run_dir / "checkpoints" / "last" / "pretrained_model"
     config = json.loads((model / "config.json").read_text())
@@ -36,7 +37,7 @@ def test_train_then_eval_round_trip(tmp_path, tiny_reacher_dataset, capsys):
     assert [e["step"] for e in protocol["evaluations"]] == [4]
     line = next(x for x in printed.splitlines() if x.strip().startswith("lerobot-eval "))
     evaluated = shlex.split(line)
-    assert f"--policy.path={run_dir / 'checkpoints' / '000004' / 'pretrained_model'}" in evaluated
+    assert "--policy.path=CHECKPOINT" in evaluated  # evaluated in-process; the command for any checkpoint
     assert "--seed=1000" in evaluated
 
     rrd = tmp_path / "rollout.rrd"

@@ -63,7 +63,7 @@ def test_bad_choices_are_explained(tmp_path, capsys):
     assert main(["record", "task=reach", "robot=xarm7", "teleop=scripted"]) == 2
     assert "on the real arm use keyboard_ee" in capsys.readouterr().err
     assert main(["record", "task=wave"]) == 2
-    assert "valid tasks are reach, pick" in capsys.readouterr().err
+    assert "task=wave: expected one of reach, pick" in capsys.readouterr().err
     assert main(["collect", "dataset=xarm_pick"]) == 2
     assert "record it with `lerobot record robot=xarm7_sim task=pick" in capsys.readouterr().err.lower()
 

@@ -68,7 +68,7 @@ def test_scripted_eval_on_the_twin_matches_an_independent_replay(tmp_path):
 
     trials, length = 6, 6  # 6 commands: too few to reach the far goals, so some trials fail
     assert main(["eval", "policy=scripted", "robot=xarm7_sim", "task=reach", f"trials={trials}",
-                 f"episode_length={length}", "image_size=16", f"output_dir={tmp_path}"]) == 0
+                 f"episode_length={length}", "image_size=32", f"output_dir={tmp_path}"]) == 0
     report = json.loads((tmp_path / "robot_eval_xarm7_sim_reach.json").read_text())
 
     fields = robot_fields("xarm7_sim", "reach", {"image_size": 16})
