@@ -144,7 +144,8 @@ def test_a_frozen_pretrained_encoder_trains_on_the_other_camera_with_its_feature
                               f"--policy.feature_cache_dir={cache}")
     policy, pre, post = load(model_dir)
     assert policy.camera_key == WRIST and policy.side == 60  # 60x80 -> the central 60x60
-    stored = next(p for p in cache.iterdir() if p.is_dir())
+    # the cached features, not the content-hash memo (.fingerprints) beside them
+    stored = next(p for p in cache.iterdir() if p.is_dir() and not p.name.startswith("."))
     from safetensors.torch import load_file
 
     features = load_file(stored / "features.safetensors")["features"]
