@@ -21,7 +21,7 @@ def test_keyboard_ee_action_keys_cover_both_robots_action_features(task):
     probe = SimpleNamespace(config=KeyboardEndEffectorTeleopConfig())
     keyboard_keys = set(KeyboardEndEffectorTeleop.action_features.fget(probe)["names"])
     assert GamepadTeleopConfig().use_gripper  # gamepad emits the same four keys with its gripper on
-    for robot in (Xarm(XarmConfig(task=task, ip="10.0.0.1")), XarmSim(XarmSimConfig(task=task))):
+    for robot in (Xarm(XarmConfig(task=task, ip="127.0.0.1")), XarmSim(XarmSimConfig(task=task))):
         assert set(robot.action_features) <= keyboard_keys
         assert all(t is float for t in robot.action_features.values())
     # What lerobot-record makes of them: action names in order, the state, the camera.

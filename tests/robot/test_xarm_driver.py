@@ -95,7 +95,7 @@ def arm(monkeypatch):
     monkeypatch.setattr(xarm_module, "make_xarm_api", lambda ip: fakes.append(FakeXArmAPI(ip)) or fakes[-1])
 
     def connect(task: str = "pick", **fields) -> tuple[Xarm, FakeXArmAPI]:
-        robot = Xarm(XarmConfig(task=task, ip="192.168.1.185", image_size=32, **fields))
+        robot = Xarm(XarmConfig(task=task, ip="127.0.0.1", image_size=32, **fields))
         robot.cameras = {"front": FrameSource()}
         robot.connect()
         return robot, fakes[-1]
@@ -106,7 +106,7 @@ def arm(monkeypatch):
 def test_connect_clears_faults_enables_motion_and_moves_home_slowly(arm):
     robot, api = arm("reach")
     names = api.names()
-    assert api.ip == "192.168.1.185"
+    assert api.ip == "127.0.0.1"
     assert names[:4] == ["clean_warn", "clean_error", "motion_enable", "set_mode"]
     home = next(c for c in api.calls if c[0] == "set_position")
     assert home[1][:3] == pytest.approx((400.0, 0.0, 250.0)) and home[2]["wait"] is True
@@ -237,7 +237,7 @@ def test_fuzzed_commands_and_measured_poses_give_safe_sdk_targets_or_stop_the_ar
     anywhere, or turns non-finite: every set_position target is safe relative to the pose measured
     just before it; any refused command stops the arm before anything moves."""
     monkeypatch.setattr(xarm_module, "make_xarm_api", FakeXArmAPI)
-    robot = Xarm(XarmConfig(task=task, ip="192.168.1.185", image_size=32))
+    robot = Xarm(XarmConfig(task=task, ip="127.0.0.1", image_size=32))
     robot.cameras = {"front": FrameSource()}
     robot.connect()
     api, limits = robot.arm, robot.limits
