@@ -222,7 +222,7 @@ def test_missing_ip_or_camera_is_explained(monkeypatch):
     with pytest.raises(ValueError, match="needs the controller's IP"):
         Xarm(XarmConfig(task="reach")).connect()
     with pytest.raises(ValueError, match="one camera named 'front'"):
-        Xarm(XarmConfig(task="reach", ip="10.0.0.2")).connect()
+        Xarm(XarmConfig(task="reach", ip="127.0.0.2")).connect()
 
 
 # ---------------------------------------------------------------- property tests at the SDK boundary
