@@ -91,16 +91,6 @@ def new_file(suffix: str) -> Value:
     return Value(f"a {suffix} file path in an existing folder", check)
 
 
-def new_folder() -> Value:
-    def check(text: str) -> None:
-        if not text:
-            raise ValueError
-        if Path(text).expanduser().exists():
-            raise ValueError("it already exists")
-    return Value("a folder that does not exist yet (pass output_dir=<new folder>, or --resume=true to "
-                 "continue that run)", check)
-
-
 def _repo_id(text: str) -> None:
     if not re.fullmatch(r"[\w.-]+/[\w.-]+", text):
         raise ValueError
@@ -167,7 +157,7 @@ VALUES: dict[str, Value] = {
     "image_size": IMAGE_SIZE, "episode_length": integer(1),
     "action_noise": number(0.0), "lr": number(0.0, strict=True), "reset_time_s": number(0.0),
     "keep_only_successful": BOOLEAN, "random_weights": BOOLEAN, "serve": BOOLEAN, "push": BOOLEAN,
-    "explain": BOOLEAN, "frame_cache": BOOLEAN,
+    "explain": BOOLEAN, "frame_cache": BOOLEAN, "resume": BOOLEAN,
     "device": DEVICE, "protocol": one_of("paper", "final"), "task": one_of("reach", "pick"),
     "root": folder_path(), "output_dir": folder_path(), "encoder_weights": existing(),
     "oracle_path": existing("file"), "save": new_file(".rrd"), "viz": new_file(".rrd"),

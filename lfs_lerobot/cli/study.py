@@ -2,7 +2,7 @@
 
 Collects the dataset (if needed), trains every policy with every seed through `lerobot train`
 (protocol=paper: the mean of the 3 best evaluations), and writes `study.json` and `study.md`.
-Re-running it skips finished runs and restarts unfinished ones.
+Re-running it skips finished runs and continues interrupted ones from their last checkpoint.
 
 Two optional preset keys widen a study:
 - `eval_domains: [none, color_hard, video]` (and `background_dir:` for video): each run's 3 selected
@@ -209,18 +209,43 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
 
 
 def train_run(run_dir: Path, args: dict[str, str], values: dict[str, str], passthrough: list[str]) -> dict:
-    """One run of `lerobot train` (protocol=paper) into `run_dir`, or the finished one's protocol.json;
-    an unfinished run starts over. Its wall time is added as `wall_s`."""
+    """One run of `lerobot train` (protocol=paper) into `run_dir`, or the finished one's protocol.json.
+    An interrupted run continues from its last checkpoint (`resume=true`; one that saved none starts
+    over). Its wall time, `wall_s`, adds up its attempts, an interrupted one counted up to the last file
+    it wrote (the work that was kept)."""
     report = run_dir / "protocol.json"
     if not report.is_file():
-        shutil.rmtree(run_dir, ignore_errors=True)
+        resumable = train.resume_config(run_dir).is_file()
+        earlier = _interrupted_wall_s(run_dir) if resumable else 0.0
+        if not resumable:
+            shutil.rmtree(run_dir, ignore_errors=True)
         args = {**args, "output_dir": str(run_dir), "protocol": "paper"}
+        if resumable:
+            args["resume"] = "true"
         if "device" in values:
             args["device"] = values["device"]
         start = time.time()
+        run_dir.parent.mkdir(parents=True, exist_ok=True)
+        _attempts(run_dir).write_text(json.dumps({"earlier_s": earlier, "started": start}))
         if train.run(args, passthrough) != 0:
             raise PresetError(f"Training {args['policy']} with seed {args['seed']} failed; see the output "
                               "above.")
         summary = json.loads(report.read_text())
-        report.write_text(json.dumps({**summary, "wall_s": time.time() - start}, indent=2))
+        report.write_text(json.dumps({**summary, "wall_s": earlier + time.time() - start,
+                                      "resumed": resumable}, indent=2))
+        _attempts(run_dir).unlink()
     return json.loads(report.read_text())
+
+
+def _attempts(run_dir: Path) -> Path:
+    """Beside the run folder: LeRobot refuses to start a new run in an existing folder."""
+    return run_dir.with_name(f"{run_dir.name}.attempts.json")
+
+
+def _interrupted_wall_s(run_dir: Path) -> float:
+    """The time the interrupted attempts kept: from each start to the last file the run wrote."""
+    if not _attempts(run_dir).is_file():
+        return 0.0
+    attempts = json.loads(_attempts(run_dir).read_text())
+    last_write = max(p.stat().st_mtime for p in run_dir.rglob("*") if p.is_file())
+    return attempts["earlier_s"] + max(0.0, last_write - attempts["started"])

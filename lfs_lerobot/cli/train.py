@@ -19,7 +19,7 @@ from typing import Any
 from lerobot.configs import PreTrainedConfig
 
 from lfs_lerobot import protocol
-from lfs_lerobot.cli.args import Command, as_bool, as_float, as_int, flag_value, new_folder
+from lfs_lerobot.cli.args import Command, as_bool, as_float, as_int, flag_value
 from lfs_lerobot.cli.resolve import DatasetRef, resolve_dataset
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.plugin import register_all
@@ -58,6 +58,8 @@ COMMAND = Command(
         "explain": "true: print every value of the run and where it came from, then stop",
         "frame_cache": "true (default): decode each video once, whole, and train on frames read from "
                        "that cache (lfs_lerobot/frame_cache.py; the same frames); false: seek in the video",
+        "resume": "true: continue the interrupted run in output_dir from its last checkpoint (LeRobot's "
+                  "--resume=true), then evaluate the checkpoints not yet evaluated; the same other keys",
     },
     required=("policy", "dataset"),
     passthrough="lerobot-train",
@@ -66,7 +68,8 @@ COMMAND = Command(
     "ProtocolConfig (lfs_lerobot/protocol.py); the policy preset, then the dataset preset, then the "
     "command line override them. With policy= and dataset=, --help (or explain=true) lists every value "
     "of that run and where it came from.",
-    values={"output_dir": new_folder()},  # root=: resolve_dataset names the collect command
+    # output_dir: a new folder, or with resume=true a run's (checked in `run`); root=: resolve_dataset
+    # names the collect command.
 )
 
 
@@ -326,16 +329,56 @@ def lerobot_train_args(values: dict[str, str]) -> list[str]:
     return TrainPlan(values).lerobot_train_args()
 
 
+def resume_config(output_dir: Path) -> Path:
+    """The last checkpoint's train_config.json: what LeRobot's `--resume=true` continues from."""
+    return output_dir / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
+
+
+def check_output_dir(output_dir: Path, resume: bool) -> None:
+    if resume and not resume_config(output_dir).is_file():
+        raise PresetError(f"output_dir={output_dir}: no checkpoint to resume there (no "
+                          f"{resume_config(output_dir).relative_to(output_dir)}); start the run without "
+                          "resume=true.")
+    if not resume and output_dir.exists():
+        raise PresetError(f"output_dir={output_dir}: it already exists; pass output_dir=<new folder>, or "
+                          "resume=true to continue that run.")
+
+
+def resume_args(plan: TrainPlan) -> list[str] | None:
+    """LeRobot's flags that continue the run in `plan.output_dir`, or None when its training finished
+    (only evaluations are left). The run must have been started with the settings of `plan`."""
+    config_path = resume_config(plan.output_dir)
+    started = json.loads(config_path.read_text())
+    expected = {"steps": plan.schedule.steps, "save_freq": plan.schedule.save_every, "seed": plan.seed,
+                "batch_size": plan.settings.training["batch_size"].value}
+    differ = {k: started.get(k) for k, v in expected.items() if started.get(k) != v}
+    if differ:
+        raise PresetError(f"resume=true: the run in {plan.output_dir} was started with "
+                          + ", ".join(f"{k}={v}" for k, v in differ.items()) + "; these keys give "
+                          + ", ".join(f"{k}={expected[k]}" for k in differ)
+                          + ". Resume it with the keys it was started with.")
+    step_file = config_path.parent.parent / "training_state" / "training_step.json"
+    if json.loads(step_file.read_text())["step"] >= plan.schedule.steps:
+        return None
+    return [f"--config_path={config_path}", "--resume=true"]
+
+
 def run(values: dict[str, str], passthrough: list[str]) -> int:
     if as_bool(values, "explain", False):
         print(explain(values))
         return 0
+    resume = as_bool(values, "resume", False)
+    if "output_dir" in values:  # before the dataset is resolved: the folder is what was wrong
+        check_output_dir(Path(values["output_dir"]).expanduser(), resume)
     plan = TrainPlan(values)
-    if plan.output_dir.exists():
-        raise PresetError(f"output_dir {plan.output_dir} already exists; pass output_dir=<new folder> "
-                          "(or --resume=true to continue that run).")
+    check_output_dir(plan.output_dir, resume)
     env = {"LFS_FRAME_CACHE": "1"} if plan.frame_cache else None
-    code = run_script("lerobot-train", plan.lerobot_train_args() + passthrough, env)
+    args = resume_args(plan) if resume else plan.lerobot_train_args()
+    if args is None:
+        print(f"The run in {plan.output_dir} finished training; evaluating its checkpoints.", flush=True)
+        code = 0
+    else:
+        code = run_script("lerobot-train", args + passthrough, env)
     if code == 0 and not plan.has_env:
         task = plan.dataset.metadata.get("task", "reach")
         print(f"\nRecorded on a real robot, so no simulator evaluation; evaluate on the arm with:\n"

@@ -31,7 +31,7 @@ BAD = {
     "action_noise": ["-0.1", "nan", "inf", "loud"], "lr": ["0", "-1e-3", "fast", "nan"],
     "reset_time_s": ["-1", "soon"],
     "keep_only_successful": ["maybe", "2"], "random_weights": ["perhaps"], "serve": ["sometimes"],
-    "push": ["later"], "explain": ["verbose"], "frame_cache": ["on-disk"],
+    "push": ["later"], "explain": ["verbose"], "frame_cache": ["on-disk"], "resume": ["later"],
     "device": ["tpu", "gpu", "cuda:x"], "protocol": ["best"], "task": ["push"], "teleop": ["joystick"],
     "root": [A_FILE], "output_dir": [A_FILE], "encoder_weights": [MISSING],
     "oracle_path": [MISSING, A_FOLDER],

@@ -49,3 +49,60 @@ def test_study_trains_every_policy_and_seed_and_tabulates(tmp_path, monkeypatch,
     assert main(args) == 0
     assert (out / "lfs-seed1" / "protocol.json").stat().st_mtime_ns == stamp
     assert "lerobot-train" not in capsys.readouterr().out
+
+
+RESUMABLE_STUDY = {
+    "description": "resumable study", "dataset": "dmc_reacher_easy",
+    "collect": {"episodes": 2, "image_size": 32, "episode_length": 12},
+    # 24 frames, batch 4: 6 steps an epoch; a checkpoint (and an evaluation) every 20 epochs, at 120
+    # and 240: the run is killed after the first and continues from it.
+    "train": {"steps": 240, "eval_every_epochs": 20, "eval_episodes": 1, "batch_size": 4, "num_workers": 0},
+    "policies": ["lfs"], "seeds": [1],
+}
+KILLABLE = """
+import sys
+from pathlib import Path
+from lfs_lerobot import presets
+shipped = presets.preset_dir
+presets.preset_dir = lambda kind: Path(sys.argv[1]) if kind == "study" else shipped(kind)
+from lfs_lerobot.cli import main
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+def test_an_interrupted_run_continues_from_its_last_checkpoint(tmp_path, monkeypatch, capfd):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    studies = tmp_path / "studies"
+    studies.mkdir()
+    (studies / "resumable.yaml").write_text(yaml.safe_dump(RESUMABLE_STUDY))
+    out = tmp_path / "study"
+    args = ["study", "study=resumable", f"output_dir={out}", f"root={tmp_path / 'data'}", "device=cpu"]
+    run_dir = out / "lfs-seed1"
+    first = run_dir / "checkpoints" / "000120"
+    process = subprocess.Popen([sys.executable, "-c", KILLABLE, str(studies), *args], start_new_session=True)
+    deadline = time.time() + 600
+    while (run_dir / "checkpoints" / "last").resolve().name != "000120":  # saved, then linked as last
+        assert process.poll() is None and time.time() < deadline, "the run ended before it could be killed"
+        time.sleep(0.02)
+    os.killpg(process.pid, signal.SIGKILL)  # the study and its lerobot-train, mid-run
+    process.wait()
+    assert not (run_dir / "checkpoints" / "000240").exists() and not (run_dir / "protocol.json").exists()
+    kept = {p: p.stat().st_mtime_ns for p in first.rglob("*") if p.is_file()}
+
+    shipped = presets.preset_dir
+    monkeypatch.setattr(presets, "preset_dir", lambda kind: studies if kind == "study" else shipped(kind))
+    capfd.readouterr()
+    assert main(args) == 0
+    printed = capfd.readouterr().out
+    assert "--resume=true" in printed and f"--config_path={run_dir}/checkpoints/last" in printed
+    assert {p: p.stat().st_mtime_ns for p in kept} == kept  # the first checkpoint was not trained again
+    state = run_dir / "checkpoints" / "000240" / "training_state"
+    assert json.loads((state / "training_step.json").read_text())["step"] == 240
+    summary = json.loads((run_dir / "protocol.json").read_text())
+    assert [e["step"] for e in summary["evaluations"]] == [120, 240] and summary["resumed"] is True
+    assert summary["wall_s"] > 0 and not (out / "lfs-seed1.attempts.json").exists()

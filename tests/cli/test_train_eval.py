@@ -94,6 +94,29 @@ def test_paper_protocol_evaluates_every_checkpoint_at_its_epoch(tmp_path, tiny_r
         assert evaluation["episodes"] == 2 and [e["seed"] for e in info["per_episode"]] == [1000, 1001]
 
 
+def test_resume_continues_only_a_run_started_with_the_same_settings(tmp_path, tiny_reacher_dataset, capsys):
+    run_dir = tmp_path / "run"
+    args = ["train", "policy=lfs", "dataset=dmc_reacher_easy", f"root={tiny_reacher_dataset}", "epochs=2",
+            "eval_every_epochs=1", "batch_size=4", "num_workers=0", f"output_dir={run_dir}",
+            "eval_episodes=1", "device=cpu"]
+    assert main([*args[:-2], f"output_dir={tmp_path / 'none'}", "resume=true"]) == 2
+    assert "no checkpoint to resume there" in capsys.readouterr().err
+    assert main(args) == 0
+    infos = sorted((run_dir / "protocol").rglob("eval_info.json"))
+    stamps = [p.stat().st_mtime_ns for p in infos]
+    capsys.readouterr()
+    # Finished: nothing is trained or evaluated again.
+    assert main([*args, "resume=true"]) == 0
+    printed = capsys.readouterr().out
+    assert "finished training" in printed and "lerobot-train" not in printed
+    assert [p.stat().st_mtime_ns for p in infos] == stamps
+    # 3 epochs are 18 steps, not the 12 the run was started with: refused, the run untouched.
+    assert main([("epochs=3" if a == "epochs=2" else a) for a in args] + ["resume=true"]) == 2
+    line = capsys.readouterr().err.strip()
+    assert "was started with steps=12" in line and "these keys give steps=18" in line
+    assert [p.stat().st_mtime_ns for p in infos] == stamps
+
+
 def test_top3_of_five_evaluations_that_are_not_the_last_three(tmp_path, tiny_walker_dataset):
     """Two trained models A, B placed as checkpoints A B A B A, evaluated end to end by LeRobot's eval loop:
     copies score the same on the fixed seeds, and the reported mean is of the 3 best, whichever of A
