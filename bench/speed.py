@@ -95,6 +95,18 @@ def time_steps(loss_fn, policy, batches, repeats: int, bf16: bool = False) -> fl
     return statistics.median(times[1:])  # the first one warms oneDNN's kernels up
 
 
+def compiled_steps(policy, batches, repeats: int) -> tuple[float, float]:
+    """The step with `compile_encoder` (what `lerobot train` runs for long runs), same weights: median
+    seconds per iteration, and the first iteration's seconds (the one-time compile)."""
+    compiled = build_policy("lfs_aug", policy.side, compile_encoder=True)
+    compiled.load_state_dict(policy.state_dict())
+    compiled.train()
+    start = time.perf_counter()
+    compiled(batches[0])[0].backward()
+    first = time.perf_counter() - start
+    return time_steps(lambda p, b: p(b)[0], compiled, batches, repeats), first
+
+
 def matmul_gflops(n: int = 2048, repeats: int = 5, dtype: torch.dtype = torch.float32) -> float:
     a, b = torch.randn(n, n, dtype=dtype), torch.randn(n, n, dtype=dtype)
     a @ b
@@ -117,10 +129,13 @@ def training_rows(sides: list[int], batch_size: int, repeats: int) -> list[dict]
         fast = time_steps(lambda p, b: p(b)[0], policy, batches, repeats)
         plain = time_steps(plain_loss, policy, batches, repeats)
         bf16 = time_steps(lambda p, b: p(b)[0], policy, batches, repeats, bf16=True)
+        compiled, compile_s = compiled_steps(policy, batches, repeats)
         matmul = (matmul_before + matmul_gflops()) / 2
         rows.append({"side": side, "gflop": flops / 1e9, "fast_s": fast, "plain_s": plain, "matmul": matmul,
                      "fast_gflops": flops / fast / 1e9, "plain_gflops": flops / plain / 1e9,
                      "bf16_s": bf16, "bf16_gflops": flops / bf16 / 1e9,
+                     "compiled_s": compiled, "compile_s": compile_s,
+                     "compiled_gflops": flops / compiled / 1e9,
                      "matmul_bf16": matmul_gflops(dtype=torch.bfloat16),
                      "profile": step_profile(policy, batches[0])})
     return rows
@@ -308,6 +323,15 @@ def train_section(train, batch_size: int) -> list[str]:
     lines += [f"| {r['side']} px | {r['bf16_s']:.3f} | {r['fast_s'] / r['bf16_s']:.2f}x | "
               f"{r['bf16_gflops']:.1f} | "
               f"{r['matmul_bf16']:.1f} | {r['bf16_gflops'] / r['matmul']:.0%} |" for r in train]
+    lines += ["", "The ConvNet through torch.compile (`compile_encoder`; `lerobot train` turns it on for "
+              "runs of at least 1000 steps, cli/train.py COMPILE_MIN_STEPS), fp32, same weights and batches:",
+              "",
+              "| frame | one-time compile s | compiled s/it | vs default | compiled GFLOP/s "
+              "| compiled / matmul |",
+              "|---|---|---|---|---|---|"]
+    lines += [f"| {r['side']} px | {r['compile_s']:.0f} | {r['compiled_s']:.3f} | "
+              f"{r['fast_s'] / r['compiled_s']:.2f}x | {r['compiled_gflops']:.1f} | "
+              f"{r['compiled_gflops'] / r['matmul']:.0%} |" for r in train]
     kinds = list(train[-1]["profile"])
     lines += ["", "Where the default fp32 iteration's time goes (torch.profiler, self CPU time):", "",
               "| frame | " + " | ".join(kinds) + " |", "|---" * (len(kinds) + 1) + "|"]

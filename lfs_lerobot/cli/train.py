@@ -86,6 +86,10 @@ class TrainingConfig:
 
 
 COMMAND_LINE = "command line"
+# Runs of at least this many steps train the LfS ConvNet compiled (LfsConfig.compile_encoder): its
+# one-time compile (about a minute on CPU) is repaid within a few hundred steps at 84 px
+# (docs/results/speed.md); the tests' short runs stay uncompiled.
+COMPILE_MIN_STEPS = 1000
 # key=value -> policy field (--policy.<field>)
 POLICY_KEYS = {"lr": ("lr", as_float), "camera": ("image_key", None), "device": ("device", None)}
 TRAINING_KEYS = ("batch_size", "num_workers", "seed")
@@ -226,6 +230,10 @@ class TrainPlan:
                                                         as_int(values, "steps"))
         except ValueError as error:
             raise PresetError(str(error)) from None
+        compiled = self.settings.policy.get("compile_encoder")
+        if compiled is not None and compiled.is_default and self.schedule.steps >= COMPILE_MIN_STEPS:
+            self.settings.policy["compile_encoder"] = Setting(
+                True, f"lerobot train: on for runs of >= {COMPILE_MIN_STEPS} steps (COMPILE_MIN_STEPS)")
         self.seed = self.settings.training["seed"].value
         random_weights = self.settings.policy.get("random_weights")
         marker = "-random-weights" if random_weights and random_weights.value else ""

@@ -58,3 +58,17 @@ def test_explain_prints_the_schedule_and_the_command_without_training(capsys, tm
     # 24 frames / batch 4: 6 steps per epoch, an evaluation every 2 epochs
     assert "evaluated at  12, 24  (2 evaluations, protocol=paper)" in out
     assert "lerobot-train --policy.type=lfs --policy.push_to_hub=false" in out
+
+
+def test_long_runs_train_the_convnet_compiled_short_ones_plain(tiny_reacher_dataset):
+    from lfs_lerobot.cli.train import COMPILE_MIN_STEPS, TrainPlan
+
+    base = {"policy": "lfs_aug", "dataset": "dmc_reacher_easy", "root": str(tiny_reacher_dataset)}
+    long_run = TrainPlan({**base, "steps": str(COMPILE_MIN_STEPS)})
+    assert sources(long_run.settings.policy)["compile_encoder"][0] is True
+    assert "--policy.compile_encoder=true" in long_run.lerobot_train_args()
+    short_run = TrainPlan({**base, "steps": str(COMPILE_MIN_STEPS - 1)})
+    assert sources(short_run.settings.policy)["compile_encoder"] == (False, "LfsAugConfig default")
+    assert not any("compile_encoder" in a for a in short_run.lerobot_train_args())
+    # The pre-trained-encoder policies have no such field: nothing is added.
+    assert "compile_encoder" not in TrainPlan({**base, "policy": "r3m", "steps": "5000"}).settings.policy

@@ -206,3 +206,29 @@ def test_fast_training_step_gives_the_plain_paths_outputs_and_gradients(policy_t
     torch.testing.assert_close(fast_loss, plain_loss, rtol=1e-5, atol=1e-6)
     for fast, plain in zip(fast_grads, plain_grads, strict=True):
         torch.testing.assert_close(fast, plain, rtol=1e-4, atol=1e-5)
+
+
+def test_compiled_training_step_gives_the_plain_paths_outputs_and_gradients():
+    """compile_encoder (what `lerobot train` turns on for long runs): torch.compile'd ConvNet against
+    the plain step, same draw; a batch of another size (an epoch's last) takes the plain module."""
+    policy = build_policy("lfs_aug", compile_encoder=True)
+    plain_keys = set(build_policy("lfs_aug").state_dict())
+    policy.train()
+    g = torch.Generator().manual_seed(5)
+    for b in (6, 6, 5):
+        batch = {CAMERA: torch.rand(b, 3, 3, SIZE, SIZE, generator=g),
+                 ACTION: torch.rand(b, ACTION_DIM, generator=g)}
+        results = []
+        for compiled_path in (True, False):
+            policy.zero_grad()
+            torch.manual_seed(11)  # the same shifts for both paths
+            loss = policy(batch)[0] if compiled_path else plain_path_loss(policy, batch)
+            loss.backward()
+            results.append((loss.detach(), [p.grad.clone() for p in policy.parameters()]))
+        (compiled_loss, compiled_grads), (plain_loss, plain_grads) = results
+        torch.testing.assert_close(compiled_loss, plain_loss, rtol=1e-5, atol=1e-6)
+        for compiled, plain in zip(compiled_grads, plain_grads, strict=True):
+            torch.testing.assert_close(compiled, plain, rtol=1e-4, atol=1e-5)
+    compiled_module, batch_size = policy._compiled
+    assert batch_size == 6 and compiled_module is not policy.encoder  # it was compiled, for the first size
+    assert set(policy.state_dict()) == plain_keys  # nothing of the compiled module is saved

@@ -44,6 +44,11 @@ class LfsConfig(FrameStackConfig):
     num_conv_layers: int = 5
     # ConvNet: channels of every layer.
     num_filters: int = 32
+    # Training: run the ConvNet through torch.compile (inductor fuses each BatchNorm and ReLU into one
+    # pass, the step's memory-bound half on CPU); the same model, within float rounding. Its one-time
+    # compile takes about a minute on CPU, so `lerobot train` turns it on for long runs only
+    # (cli/train.py: COMPILE_MIN_STEPS). Evaluation always runs the plain module.
+    compile_encoder: bool = False
 
     def __post_init__(self):
         super().__post_init__()

@@ -77,6 +77,22 @@ class LfsPolicy(FrameStackPolicy):
         self._overlays: torch.Tensor | None = None  # overlay bank on the batch's device, not saved
         self.encoder = ConvNetEncoder(self.crop_size, config.num_conv_layers, config.num_filters)
         self.build_head(self.encoder.out_dim)
+        # (compiled ConvNet, the batch size it was compiled for), made at the first training batch;
+        # kept out of the module tree: it shares the encoder's parameters and is never saved.
+        self.__dict__["_compiled"] = None
+
+    def encode(self, stack: torch.Tensor) -> torch.Tensor:
+        """(B, T, 3, C, C) -> (B, T, D); in training with `compile_encoder`, through the compiled ConvNet.
+        A batch of another size (the last, partial one of an epoch) runs the plain module rather than
+        paying for a recompile."""
+        if not (self.training and self.config.compile_encoder):
+            return super().encode(stack)
+        b, t = stack.shape[:2]
+        if self._compiled is None:
+            self.__dict__["_compiled"] = (torch.compile(self.encoder, dynamic=False), b)
+        compiled, batch_size = self._compiled
+        encoder = compiled if b == batch_size else self.encoder
+        return encoder(stack.flatten(0, 1)).view(b, t, -1)
 
     def augment(self, stack: torch.Tensor) -> torch.Tensor:
         """Random shift and center crop in one copy, into channels-last frames (the ConvNet's fast
