@@ -9,7 +9,8 @@ returns: frame index `round(timestamp * fps)` of the same decoder.
 
 The same switch serves the dataset's other columns (actions, states, indices, timestamps) from
 tensors held in memory (`ColumnTable`): LeRobot reads them through Arrow, row by row, and each
-access copies the dataset's feature schema, which costs several times the frame reads above.
+access copies the dataset's feature schema, which costs several times the frame reads above; and
+each episode's metadata row is read from Arrow once (`EpisodeRows`), not three times per sample.
 Datasets with image (not video) columns keep Arrow's reads (their decoded images would not fit).
 
 On in `lerobot train` (`frame_cache=true`, the default); for plain `lerobot-train`, set
@@ -131,6 +132,29 @@ class ColumnTable:
         return getattr(self._source, name)
 
 
+class EpisodeRows:
+    """The episodes metadata table (an hf dataset) with each row read once: every sample looks its
+    episode up three times (its bounds, its video file, its video's start), each an Arrow row read
+    that converts all of the episode's statistics columns."""
+
+    def __init__(self, episodes):
+        self._source = episodes
+        self._rows: dict[int, dict] = {}
+
+    def __getitem__(self, key):
+        if not isinstance(key, int) or key < 0:
+            return self._source[key]
+        if key not in self._rows:
+            self._rows[key] = self._source[key]
+        return self._rows[key]
+
+    def __len__(self) -> int:
+        return len(self._source)
+
+    def __getattr__(self, name: str):
+        return getattr(self._source, name)
+
+
 _plain_get_item = DatasetReader.get_item
 
 
@@ -138,6 +162,9 @@ def _get_item_from_tables(reader: DatasetReader, idx):
     if reader.hf_dataset is not None and not isinstance(reader.hf_dataset, ColumnTable) \
             and not reader._meta.image_keys:
         reader.hf_dataset = ColumnTable(reader.hf_dataset)
+    meta = reader._meta
+    if meta.episodes is not None and not isinstance(meta.episodes, EpisodeRows):
+        meta.episodes = EpisodeRows(meta.episodes)
     return _plain_get_item(reader, int(idx) if isinstance(idx, (np.integer, torch.Tensor)) else idx)
 
 
