@@ -89,7 +89,7 @@ def test_report_command_rebuilds_from_study_folders(tmp_path, capsys):
     (tmp_path / "unfinished").mkdir()  # a study folder without study.json
     code = main(["report", "studies=reacher_cpu", f"study_dirs={tmp_path / 'unfinished'}"])
     assert code == 2
-    assert "No finished study" in capsys.readouterr().err
+    assert "No finished run of study reacher_cpu" in capsys.readouterr().err
 
 
 POINT = "| 5.0 [5.0, 5.0] | 5.0 [5.0, 5.0] | 0.0 [0.0, 0.0] |"
@@ -100,3 +100,31 @@ def test_degenerate_seed_counts_still_report(values, shown, tmp_path):
     """One seed: no interval; seeds that agree exactly: a point interval (no NaN from SciPy)."""
     one = study("dmc_reacher_easy", "return", lfs=values, aug=values, oracle=None)
     assert shown in write_report([one], tmp_path, "x", "cmd", "tiny").read_text()
+
+
+def test_an_unfinished_study_reports_the_runs_finished_so_far(tmp_path, capsys):
+    """No study.json yet: the report is built from the runs' own protocol.json files, labelled unfinished."""
+    folder = tmp_path / "study-reacher"
+    for policy, seed, top in (("lfs", 1, 200.0), ("lfs_aug", 1, 600.0), ("lfs", 2, 260.0)):
+        (folder / f"{policy}-seed{seed}").mkdir(parents=True)
+        (folder / f"{policy}-seed{seed}" / "protocol.json").write_text(
+            json.dumps(run(top, "return", [top / 2, top, top])))
+    (folder / "lfs_aug-seed2").mkdir()  # started, not finished: no protocol.json
+    (folder / "oracle.json").write_text(json.dumps({"return": 980.0, "success": 1.0, "episodes": 10}))
+    code = main(["report", "studies=reacher_cpu", f"study_dirs={folder}", "name=partial",
+                 f"output_dir={tmp_path / 'out'}"])
+    assert code == 0
+    text = (tmp_path / "out" / "partial.md").read_text()
+    row = next(line for line in text.splitlines() if line.startswith("| dmc_reacher_easy"))
+    assert cell(t_interval_n([200.0, 260.0])) in row and "| 600.0 |" in row and "| 2/1 |" in row
+    assert "| 980.0 |" in row
+    assert "unfinished: 3 of 6 runs so far" in text  # reacher_cpu: lfs, lfs_aug x seeds 1, 2, 3
+
+
+def t_interval_n(values: list[float]) -> tuple[float, float, float]:
+    from scipy.stats import t
+
+    n = len(values)
+    mean = sum(values) / n
+    half = t.ppf(0.975, n - 1) * math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1)) / math.sqrt(n)
+    return mean, mean - half, mean + half

@@ -45,11 +45,21 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
     for name, folder in zip(names, dirs, strict=True):
         preset = load_preset("study", name)
         found = folder / "study.json"
-        if not found.is_file():
-            raise PresetError(f"No finished study at {folder} (no study.json); run "
-                              f"`lerobot study study={name}` first (it resumes, reusing finished runs).")
-        studies.append(json.loads(found.read_text()))
-        scales.append(f"{name}: {preset.get('scale', preset['description'])}")
+        if found.is_file():
+            record = json.loads(found.read_text())
+        else:  # an unfinished study: the runs finished so far
+            from lfs_lerobot.cli.study import finished_record
+
+            record = finished_record(name, folder)
+            if record is None:
+                raise PresetError(f"No finished run of study {name} in {folder}; run `lerobot study "
+                                  f"study={name}` first (it resumes, reusing finished runs).")
+        studies.append(record)
+        scale = f"{name}: {preset.get('scale', preset['description'])}"
+        if record.get("missing"):
+            total = len(record["missing"]) + sum(len(runs) for runs in record["results"].values())
+            scale += f" (unfinished: {total - len(record['missing'])} of {total} runs so far)"
+        scales.append(scale)
     kinds = {report.study_kind(s) for s in studies}
     if len(kinds) > 1:
         raise PresetError(f"studies= mixes kinds of study ({', '.join(sorted(kinds))}); one report each.")

@@ -157,14 +157,63 @@ def oracle_on_eval_seeds(study: dict, selection: dict[str, str], output_dir: Pat
     return figure
 
 
+def data_keys(study: dict, values: dict[str, str]) -> dict[str, str]:
+    """The keys of `lerobot collect` / `lerobot record` that make the study's (largest) dataset."""
+    base = {"dataset": study["dataset"], **_strings(study.get("record") or study.get("collect", {}))}
+    if "root" in values:
+        base["root"] = values["root"]
+    return base
+
+
+def selection_of(data: dict[str, str]) -> dict[str, str]:
+    """The keys that find a collected dataset again (`resolve_dataset`)."""
+    return {k: v for k, v in data.items() if k in ("dataset", "root", *ENV_OVERRIDES)}
+
+
+def run_name(policy: str, seed: int, demos: int | None = None) -> str:
+    return f"{policy}-seed{seed}" if demos is None else f"{policy}-{demos}demos-seed{seed}"
+
+
+def finished_record(name: str, output_dir: Path, values: dict[str, str] | None = None) -> dict | None:
+    """What study.json will hold (without its provenance), for the runs finished so far in `output_dir`
+    (none trained here), in the study's order; None when none has. `missing`: the runs still to run."""
+    study = load_preset("study", name)
+    counts = study.get("demos") or [None]
+    results: dict[str, list[dict]] = {}
+    missing = []
+    domains = [d for d in study.get("eval_domains", []) if d != "none"]
+    for seed in study["seeds"]:
+        for demos in counts:
+            for policy in study["policies"]:
+                run_dir = output_dir / run_name(policy, seed, demos)
+                found = [run_dir / "protocol.json", *(run_dir / f"domain_{d}.json" for d in domains)]
+                if not all(f.is_file() for f in found):
+                    missing.append(run_dir.name)
+                    continue
+                run = {**json.loads(found[0].read_text()), "seed": seed}
+                if demos is not None:
+                    run["demos"] = demos
+                if domains:
+                    run["domains"] = {d: json.loads(f.read_text())
+                                      for d, f in zip(domains, found[1:], strict=True)}
+                results.setdefault(policy, []).append(run)
+    if not results:
+        return None
+    data = data_keys(study, values or {})
+    if counts != [None]:
+        root = Path(data["root"]) if "root" in data else default_root(study["dataset"], data)
+        data = {**data, "root": str(demos_root(root, max(counts)))}
+    results = {policy: results[policy] for policy in study["policies"] if policy in results}
+    return {"study": study, "results": results, "missing": missing,
+            "oracle": oracle_on_eval_seeds(study, selection_of(data), output_dir)}
+
+
 def run(values: dict[str, str], passthrough: list[str]) -> int:
     name = values["study"]
     study = load_preset("study", name)
     check_study(name, study)
     output_dir = Path(values.get("output_dir", f"runs/study-{name}"))
-    base = {"dataset": study["dataset"], **_strings(study.get("record") or study.get("collect", {}))}
-    if "root" in values:
-        base["root"] = values["root"]
+    base = data_keys(study, values)
     counts = study.get("demos") or [None]
     data: dict[int | None, dict[str, str]] = {}
     for demos in counts:  # every dataset first: collection, then the long part
@@ -182,11 +231,10 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
     results: dict[str, list[dict]] = {}
     for seed in study["seeds"]:  # seed-major: a partly finished study already compares the policies
         for demos in counts:
-            selection = {k: v for k, v in data[demos].items() if k in ("dataset", "root", *ENV_OVERRIDES)}
+            selection = selection_of(data[demos])
             train_args = train_keys if demos is None else demos_schedule(train_keys, demos, max(counts))
             for policy in study["policies"]:
-                label = policy if demos is None else f"{policy}-{demos}demos"
-                run_dir = output_dir / f"{label}-seed{seed}"
+                run_dir = output_dir / run_name(policy, seed, demos)
                 summary = train_run(run_dir, {**selection, **train_args, "policy": policy, "seed": str(seed)},
                                     values, passthrough)
                 record = {**summary, "seed": seed, **({} if demos is None else {"demos": demos})}
@@ -198,7 +246,7 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
     results = {policy: results[policy] for policy in study["policies"]}
     text = table(study, results)
     (output_dir / "study.md").write_text(text + "\n")
-    largest = {k: v for k, v in data[counts[-1]].items() if k in ("dataset", "root", *ENV_OVERRIDES)}
+    largest = selection_of(data[counts[-1]])
     oracle = oracle_on_eval_seeds(study, largest, output_dir)
     # Each run's protocol.json holds its seeds and checkpoint hashes; the study adds data and versions.
     provenance = {**dataset_record(resolve_dataset(largest).root), "versions": versions()}
