@@ -19,7 +19,7 @@ start=$(date +%s)
 rm -rf "$OUT/train" "$OUT/eval"
 "$BIN/lerobot" collect dataset=dmc_reacher_easy episodes=200 $SMALL root="$OUT/dataset"
 "$BIN/lerobot" train policy=lfs_aug dataset=dmc_reacher_easy root="$OUT/dataset" \
-  steps=${STEPS:-2500} batch_size=64 num_workers=1 protocol=final eval_episodes=$EPISODES output_dir="$OUT/train"
+  steps=${STEPS:-1800} batch_size=64 num_workers=1 protocol=final eval_episodes=$EPISODES output_dir="$OUT/train"
 "$BIN/lerobot" eval policy="$OUT/train" dataset=dmc_reacher_easy root="$OUT/dataset" episodes=2 \
   viz="$OUT/eval_rollouts.rrd" output_dir="$OUT/eval"
 "$BIN/lerobot" viz dataset=dmc_reacher_easy root="$OUT/dataset" episode=0 save="$OUT/dataset_episode0.rrd"
