@@ -52,8 +52,9 @@ def test_an_old_config_loads_with_the_same_fields_and_values(tmp_path):
     assert type(config).__name__ == "LfsAugConfig"
     config.save_pretrained(tmp_path / "saved_again")  # what lerobot-train writes today
     again = json.loads((tmp_path / "saved_again" / "config.json").read_text())
-    # One field added since, at its default: square frames at or below 256 px are used as they are.
-    assert again == {**json.loads(CONFIG_JSON), "image_size": None}
+    # Fields added since, at their defaults: square frames at or below 256 px are used as they are;
+    # the ConvNet trains uncompiled (a speed switch of `lerobot train`, no change to the model).
+    assert again == {**json.loads(CONFIG_JSON), "image_size": None, "compile_encoder": False}
     assert config.frame_side == 64
 
 

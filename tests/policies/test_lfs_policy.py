@@ -189,11 +189,13 @@ def plain_path_loss(policy: LfsPolicy, batch: dict) -> torch.Tensor:
 
 @pytest.mark.parametrize(("policy_type", "size"), [("lfs_aug", SIZE), ("lfs", SIZE), ("lfs_aug", 84)])
 def test_fast_training_step_gives_the_plain_paths_outputs_and_gradients(policy_type, size):
-    """The default (channels-last, shift and crop in one copy) step against the plain one, same draw."""
-    policy = build_policy(policy_type, size)
+    """The default (channels-last, shift and crop in one copy) step against the plain one, same draw.
+    In float64: BatchNorm amplifies float32 rounding in channels of small variance (by 1/std), which
+    would hide a real difference under a loose tolerance or fail a tight one by chance."""
+    policy = build_policy(policy_type, size).double()
     g = torch.Generator().manual_seed(3)
-    batch = {CAMERA: torch.rand(6, 3, 3, size, size, generator=g),
-             ACTION: torch.rand(6, ACTION_DIM, generator=g)}
+    batch = {CAMERA: torch.rand(6, 3, 3, size, size, generator=g, dtype=torch.float64),
+             ACTION: torch.rand(6, ACTION_DIM, generator=g, dtype=torch.float64)}
     policy.train()
     results = []
     for loss_of in (lambda: policy(batch)[0], lambda: plain_path_loss(policy, batch)):
@@ -203,21 +205,21 @@ def test_fast_training_step_gives_the_plain_paths_outputs_and_gradients(policy_t
         loss.backward()
         results.append((loss.detach(), [p.grad.clone() for p in policy.parameters()]))
     (fast_loss, fast_grads), (plain_loss, plain_grads) = results
-    torch.testing.assert_close(fast_loss, plain_loss, rtol=1e-5, atol=1e-6)
+    torch.testing.assert_close(fast_loss, plain_loss, rtol=1e-10, atol=1e-12)
     for fast, plain in zip(fast_grads, plain_grads, strict=True):
-        torch.testing.assert_close(fast, plain, rtol=1e-4, atol=1e-5)
+        torch.testing.assert_close(fast, plain, rtol=1e-8, atol=1e-10)
 
 
 def test_compiled_training_step_gives_the_plain_paths_outputs_and_gradients():
     """compile_encoder (what `lerobot train` turns on for long runs): torch.compile'd ConvNet against
     the plain step, same draw; a batch of another size (an epoch's last) takes the plain module."""
-    policy = build_policy("lfs_aug", compile_encoder=True)
+    policy = build_policy("lfs_aug", compile_encoder=True).double()  # float64: as in the test above
     plain_keys = set(build_policy("lfs_aug").state_dict())
     policy.train()
     g = torch.Generator().manual_seed(5)
     for b in (6, 6, 5):
-        batch = {CAMERA: torch.rand(b, 3, 3, SIZE, SIZE, generator=g),
-                 ACTION: torch.rand(b, ACTION_DIM, generator=g)}
+        batch = {CAMERA: torch.rand(b, 3, 3, SIZE, SIZE, generator=g, dtype=torch.float64),
+                 ACTION: torch.rand(b, ACTION_DIM, generator=g, dtype=torch.float64)}
         results = []
         for compiled_path in (True, False):
             policy.zero_grad()
@@ -226,9 +228,9 @@ def test_compiled_training_step_gives_the_plain_paths_outputs_and_gradients():
             loss.backward()
             results.append((loss.detach(), [p.grad.clone() for p in policy.parameters()]))
         (compiled_loss, compiled_grads), (plain_loss, plain_grads) = results
-        torch.testing.assert_close(compiled_loss, plain_loss, rtol=1e-5, atol=1e-6)
+        torch.testing.assert_close(compiled_loss, plain_loss, rtol=1e-10, atol=1e-12)
         for compiled, plain in zip(compiled_grads, plain_grads, strict=True):
-            torch.testing.assert_close(compiled, plain, rtol=1e-4, atol=1e-5)
+            torch.testing.assert_close(compiled, plain, rtol=1e-8, atol=1e-10)
     compiled_module, batch_size = policy._compiled
     assert batch_size == 6 and compiled_module is not policy.encoder  # it was compiled, for the first size
     assert set(policy.state_dict()) == plain_keys  # nothing of the compiled module is saved
