@@ -243,12 +243,16 @@ def eval_rows(episodes: int, length: int) -> list[dict]:
         for part in (policy, pre, post):
             part.save_pretrained(tmp)
         rows = []
-        for batch_size in (1, os.cpu_count() or 1):
-            with Evaluator(env, episodes, seed=1000, batch_size=batch_size, device="cpu") as evaluator:
+        cores = os.cpu_count() or 1
+        # Sequential as before (one env, every core's torch thread), then the evaluator's defaults.
+        for batch_size, threads in ((1, torch.get_num_threads()), (1, None), (cores, None)):
+            with Evaluator(env, episodes, seed=1000, batch_size=batch_size, device="cpu",
+                           torch_threads=threads) as evaluator:
                 start = time.perf_counter()
                 info = evaluator.evaluate(Path(tmp))
                 seconds = time.perf_counter() - start
-            rows.append({"envs": batch_size, "episodes_per_min": 60 * episodes / seconds,
+            rows.append({"envs": batch_size, "torch_threads": evaluator.torch_threads,
+                         "episodes_per_min": 60 * episodes / seconds,
                          "returns": [round(e["sum_reward"], 3) for e in info["per_episode"]]})
     return rows
 
@@ -352,10 +356,15 @@ def loader_section(loader) -> list[str]:
 
 def eval_section(evaluation) -> list[str]:
     lines = ["## Evaluation (walker_stand, 84 px, fast rendering, untrained lfs_aug, same seeds)", "",
-             "| envs | episodes / min | per-seed returns |", "|---|---|---|"]
-    lines += [f"| {r['envs']} | {r['episodes_per_min']:.1f} | {r['returns']} |" for r in evaluation]
-    ratio = evaluation[-1]["episodes_per_min"] / evaluation[0]["episodes_per_min"]
-    return lines + ["", f"Parallel / sequential: {ratio:.2f}x"]
+             "| envs | policy's torch threads | episodes / min | per-seed returns |", "|---|---|---|---|"]
+    lines += [f"| {r['envs']} | {r['torch_threads']} | {r['episodes_per_min']:.1f} | {r['returns']} |"
+              for r in evaluation]
+    before, sequential, parallel = (r["episodes_per_min"] for r in evaluation)
+    return lines + ["", f"Parallel (the default) / sequential as before: {parallel / before:.2f}x; "
+                    f"parallel / sequential with the same thread rule: {parallel / sequential:.2f}x. The "
+                    "first row is the evaluation before this change (one env, torch's default threads); "
+                    "the evaluator now gives the policy the cores the envs leave free "
+                    "(`evaluation.policy_threads`): torch's spinning threads competed with the renderer's."]
 
 
 def render_section(render) -> list[str]:

@@ -31,18 +31,28 @@ def parallel_envs(episodes: int) -> int:
     return max(1, min(episodes, os.cpu_count() or 1))
 
 
+def policy_threads(envs: int) -> int:
+    """torch's intra-op threads for the policy while `envs` envs step: the cores they leave free, at
+    least one. The envs' rendering (and its llvmpipe threads, with software GL) occupies the other
+    cores; more torch threads only spin against it (docs/results/speed.md, evaluation)."""
+    return max(1, (os.cpu_count() or 1) - envs)
+
+
 class Evaluator:
     """Evaluates saved policies on `episodes` episodes seeded `seed`, `seed + 1`, ...
 
     `env`: the env settings a dataset recorded (`type` included); `batch_size`: envs stepped in
-    parallel (asynchronous worker processes when > 1), default `parallel_envs(episodes)`.
+    parallel (asynchronous worker processes when > 1), default `parallel_envs(episodes)`;
+    `torch_threads`: the policy's intra-op threads during an evaluation, default
+    `policy_threads(batch_size)`.
     """
 
     def __init__(self, env: dict[str, Any], episodes: int, seed: int, batch_size: int | None = None,
-                 device: str | None = None):
+                 device: str | None = None, torch_threads: int | None = None):
         self.env_cfg = draccus.decode(EnvConfig, dict(env))
         self.episodes, self.seed, self.device = episodes, seed, device
         self.batch_size = batch_size or parallel_envs(episodes)
+        self.torch_threads = torch_threads or policy_threads(self.batch_size)
         self.envs = make_env(self.env_cfg, n_envs=self.batch_size, use_async_envs=self.batch_size > 1)
         (tasks,) = self.envs.values()  # our envs are one suite of one task
         (self.vec_env,) = tasks.values()
@@ -61,9 +71,14 @@ class Evaluator:
             preprocessor_overrides={"device_processor": {"device": str(policy.config.device)}})
         env_preprocessor, env_postprocessor = make_env_pre_post_processors(env_cfg=self.env_cfg,
                                                                            policy_cfg=policy_cfg)
-        with torch.no_grad():
-            result = eval_policy(self.vec_env, policy, env_preprocessor, env_postprocessor, preprocessor,
-                                 postprocessor, n_episodes=self.episodes, start_seed=self.seed)
+        threads = torch.get_num_threads()
+        torch.set_num_threads(self.torch_threads)
+        try:
+            with torch.no_grad():
+                result = eval_policy(self.vec_env, policy, env_preprocessor, env_postprocessor, preprocessor,
+                                     postprocessor, n_episodes=self.episodes, start_seed=self.seed)
+        finally:
+            torch.set_num_threads(threads)
         info = {"per_episode": result["per_episode"],
                 "overall": {**result["aggregated"], "n_episodes": len(result["per_episode"])}}
         if output_dir is not None:

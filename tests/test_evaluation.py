@@ -29,17 +29,24 @@ def saved_policy(tmp_path_factory):
 
 
 def test_parallel_envs_give_each_seed_its_sequential_result(saved_policy, tmp_path):
+    import torch
+
+    threads = torch.get_num_threads()
     per_seed = {}
-    for batch_size in (1, 2):
-        with Evaluator(ENV, episodes=4, seed=1000, batch_size=batch_size, device="cpu") as evaluator:
+    # (envs, the policy's torch threads): the defaults, and one env with two threads (as before)
+    for batch_size, torch_threads in ((1, None), (2, None), (1, 2)):
+        with Evaluator(ENV, episodes=4, seed=1000, batch_size=batch_size, device="cpu",
+                       torch_threads=torch_threads) as evaluator:
             for repeat in range(2):  # the same envs serve several checkpoints: results do not drift
                 info = evaluator.evaluate(saved_policy, tmp_path / f"b{batch_size}-{repeat}")
-                per_seed[batch_size, repeat] = {e["seed"]: e["sum_reward"] for e in info["per_episode"]}
-    sequential = per_seed[1, 0]
+                per_seed[batch_size, torch_threads, repeat] = {e["seed"]: e["sum_reward"]
+                                                               for e in info["per_episode"]}
+                assert torch.get_num_threads() == threads  # restored after the evaluation
+    sequential = per_seed[1, None, 0]
     assert list(sequential) == [1000, 1001, 1002, 1003]
     assert len({round(r, 3) for r in sequential.values()}) == 4  # four different scenes
     for key, returns in per_seed.items():
         assert returns == pytest.approx(sequential, abs=1e-4), key
     written = json.loads((tmp_path / "b2-0" / "eval_info.json").read_text())
     assert written["overall"]["n_episodes"] == 4
-    assert written["overall"]["avg_sum_reward"] == pytest.approx(sum(per_seed[2, 0].values()) / 4)
+    assert written["overall"]["avg_sum_reward"] == pytest.approx(sum(per_seed[2, None, 0].values()) / 4)
