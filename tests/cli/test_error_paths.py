@@ -133,7 +133,9 @@ def test_unknown_task_names_list_the_valid_ones():
         LfsAdroitEnvConfig(task="door")
 
 
-def test_a_damaged_oracle_cache(tmp_path, capsys):
+def test_a_damaged_oracle_cache(tmp_path, capsys, monkeypatch):
+    # As where no actor ships for these settings (walker_stand's does): the cache is what gets read.
+    monkeypatch.setattr("lfs_lerobot.oracles.sac.shipped_actor", lambda settings: None)
     oracle = load_preset("dataset", "dmc_walker_stand")["oracle"]
     settings = {k: oracle[k] for k in ("task", "steps", "seed", "action_repeat", "episode_length")}
     cached = cache_path("sac", {**settings, "version": "1"})
