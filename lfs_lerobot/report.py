@@ -134,7 +134,7 @@ def plot_curves(rows: list[dict[str, Any]], path: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, len(rows), figsize=(4.2 * len(rows), 3.2), squeeze=False)
+    fig, axes = plt.subplots(1, len(rows), figsize=(max(5.0, 4.2 * len(rows)), 3.2), squeeze=False)
     for ax, row in zip(axes[0], rows, strict=True):
         for policy in POLICIES:
             curves = row["policies"][policy]["curves"]
@@ -165,7 +165,7 @@ def plot_bars(rows: list[dict[str, Any]], path: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, len(rows), figsize=(3.0 * len(rows), 3.0), squeeze=False)
+    fig, axes = plt.subplots(1, len(rows), figsize=(max(5.0, 3.0 * len(rows)), 3.0), squeeze=False)
     for ax, row in zip(axes[0], rows, strict=True):
         for i, policy in enumerate(POLICIES):
             interval = row["policies"][policy]["interval"]
