@@ -187,27 +187,34 @@ def plain_path_loss(policy: LfsPolicy, batch: dict) -> torch.Tensor:
     return ((pred - batch[ACTION]) ** 2).mean()
 
 
+def float64_batch(b: int, size: int, g: torch.Generator) -> dict[str, torch.Tensor]:
+    return {CAMERA: torch.rand(b, 3, 3, size, size, generator=g, dtype=torch.float64),
+            ACTION: torch.rand(b, ACTION_DIM, generator=g, dtype=torch.float64)}
+
+
+def assert_same_step_as_the_plain_path(policy: LfsPolicy, batch: dict) -> None:
+    """The policy's own training loss and gradients equal `plain_path_loss`'s, with the same shifts."""
+    results = []
+    for plain in (False, True):
+        policy.zero_grad()
+        torch.manual_seed(11)  # the same shifts for both paths
+        loss = plain_path_loss(policy, batch) if plain else policy(batch)[0]
+        loss.backward()
+        results.append((loss.detach(), [p.grad.clone() for p in policy.parameters()]))
+    (own_loss, own_grads), (plain_loss, plain_grads) = results
+    torch.testing.assert_close(own_loss, plain_loss, rtol=1e-10, atol=1e-12)
+    for own, plain in zip(own_grads, plain_grads, strict=True):
+        torch.testing.assert_close(own, plain, rtol=1e-8, atol=1e-10)
+
+
 @pytest.mark.parametrize(("policy_type", "size"), [("lfs_aug", SIZE), ("lfs", SIZE), ("lfs_aug", 84)])
 def test_fast_training_step_gives_the_plain_paths_outputs_and_gradients(policy_type, size):
     """The default (channels-last, shift and crop in one copy) step against the plain one, same draw.
     In float64: BatchNorm amplifies float32 rounding in channels of small variance (by 1/std), which
     would hide a real difference under a loose tolerance or fail a tight one by chance."""
     policy = build_policy(policy_type, size).double()
-    g = torch.Generator().manual_seed(3)
-    batch = {CAMERA: torch.rand(6, 3, 3, size, size, generator=g, dtype=torch.float64),
-             ACTION: torch.rand(6, ACTION_DIM, generator=g, dtype=torch.float64)}
     policy.train()
-    results = []
-    for loss_of in (lambda: policy(batch)[0], lambda: plain_path_loss(policy, batch)):
-        policy.zero_grad()
-        torch.manual_seed(11)  # the same shifts for both paths
-        loss = loss_of()
-        loss.backward()
-        results.append((loss.detach(), [p.grad.clone() for p in policy.parameters()]))
-    (fast_loss, fast_grads), (plain_loss, plain_grads) = results
-    torch.testing.assert_close(fast_loss, plain_loss, rtol=1e-10, atol=1e-12)
-    for fast, plain in zip(fast_grads, plain_grads, strict=True):
-        torch.testing.assert_close(fast, plain, rtol=1e-8, atol=1e-10)
+    assert_same_step_as_the_plain_path(policy, float64_batch(6, size, torch.Generator().manual_seed(3)))
 
 
 def test_compiled_training_step_gives_the_plain_paths_outputs_and_gradients():
@@ -218,19 +225,7 @@ def test_compiled_training_step_gives_the_plain_paths_outputs_and_gradients():
     policy.train()
     g = torch.Generator().manual_seed(5)
     for b in (6, 6, 5):
-        batch = {CAMERA: torch.rand(b, 3, 3, SIZE, SIZE, generator=g, dtype=torch.float64),
-                 ACTION: torch.rand(b, ACTION_DIM, generator=g, dtype=torch.float64)}
-        results = []
-        for compiled_path in (True, False):
-            policy.zero_grad()
-            torch.manual_seed(11)  # the same shifts for both paths
-            loss = policy(batch)[0] if compiled_path else plain_path_loss(policy, batch)
-            loss.backward()
-            results.append((loss.detach(), [p.grad.clone() for p in policy.parameters()]))
-        (compiled_loss, compiled_grads), (plain_loss, plain_grads) = results
-        torch.testing.assert_close(compiled_loss, plain_loss, rtol=1e-10, atol=1e-12)
-        for compiled, plain in zip(compiled_grads, plain_grads, strict=True):
-            torch.testing.assert_close(compiled, plain, rtol=1e-8, atol=1e-10)
+        assert_same_step_as_the_plain_path(policy, float64_batch(b, SIZE, g))
     compiled_module, batch_size = policy._compiled
     assert batch_size == 6 and compiled_module is not policy.encoder  # it was compiled, for the first size
     assert set(policy.state_dict()) == plain_keys  # nothing of the compiled module is saved
