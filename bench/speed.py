@@ -131,13 +131,40 @@ def training_rows(sides: list[int], batch_size: int, repeats: int) -> list[dict]
         bf16 = time_steps(lambda p, b: p(b)[0], policy, batches, repeats, bf16=True)
         compiled, compile_s = compiled_steps(policy, batches, repeats)
         matmul = (matmul_before + matmul_gflops()) / 2
-        rows.append({"side": side, "gflop": flops / 1e9, "fast_s": fast, "plain_s": plain, "matmul": matmul,
+        rows.append({"side": side, "crop": policy.crop_size, "gflop": flops / 1e9, "fast_s": fast,
+                     "plain_s": plain, "matmul": matmul,
                      "fast_gflops": flops / fast / 1e9, "plain_gflops": flops / plain / 1e9,
                      "bf16_s": bf16, "bf16_gflops": flops / bf16 / 1e9,
                      "compiled_s": compiled, "compile_s": compile_s,
                      "compiled_gflops": flops / compiled / 1e9,
                      "matmul_bf16": matmul_gflops(dtype=torch.bfloat16),
                      "profile": step_profile(policy, batches[0])})
+    return rows
+
+
+def conv_bound_gflops(crop: int, frames: int, filters: int, repeats: int) -> float:
+    """GFLOP/s of the ConvNet's five convolutions alone (no batch norm, no ReLU), forward and backward,
+    channels-last fp32 as in the default step: the ceiling the convolution library sets for these shapes."""
+    layers = [torch.nn.Conv2d(3 if i == 0 else filters, filters, 3, stride=2, padding=1) for i in range(5)]
+    net = torch.nn.Sequential(*layers).to(memory_format=torch.channels_last)
+    x = torch.rand(frames, 3, crop, crop).contiguous(memory_format=torch.channels_last)
+    times = []
+    for _ in range(repeats + 1):
+        start = time.perf_counter()
+        net(x).sum().backward()
+        times.append(time.perf_counter() - start)
+    return 3 * frames * conv_flops(crop, filters=filters) / statistics.median(times[1:]) / 1e9
+
+
+def bound_rows(train: list[dict], batch_size: int, repeats: int) -> list[dict]:
+    """For each trained frame size: the convolutions alone at the policy's 32 filters (same frames) and
+    at 128 filters (an eighth of the frames: a rate, so fewer frames only shorten the wait), beside matmul."""
+    rows = []
+    for r in train:
+        frames = batch_size * 3
+        rows.append({"side": r["side"], "matmul": matmul_gflops(),
+                     "conv32": conv_bound_gflops(r["crop"], frames, 32, repeats),
+                     "conv128": conv_bound_gflops(r["crop"], frames // 8, 128, repeats)})
     return rows
 
 
@@ -170,14 +197,17 @@ def make_dataset(root: Path, side: int, episodes: int, length: int) -> Path:
     return collect(CollectionPlan("dmc_reacher_easy", env, preset["oracle"], episodes, root=root, workers=2))
 
 
-def loader_rows(root: Path, batch_size: int, iterations: int, workers: int) -> list[dict]:
+def loader_rows(root: Path, batch_size: int, iterations: int, rounds: int) -> list[dict]:
     """lerobot-train's feed (LeRobotDataset, DataLoader with its workers) into the fast step, with
-    and without the frame cache, against the same step on batches in memory."""
+    and without the frame cache, against the same step on batches in memory: the median over
+    `rounds` of `iterations` steps per feed."""
     from lerobot.datasets import LeRobotDataset, LeRobotDatasetMetadata
     from lerobot.datasets.factory import resolve_delta_timestamps
 
     from lfs_lerobot import frame_cache
+    from lfs_lerobot.cli.train import TrainingConfig
 
+    workers = TrainingConfig().num_workers
     meta = LeRobotDatasetMetadata("lfs/dmc_reacher_easy", root=root)
     policy = build_policy("lfs_aug", meta.features[CAMERA]["shape"][0])
     policy.train()
@@ -185,7 +215,10 @@ def loader_rows(root: Path, batch_size: int, iterations: int, workers: int) -> l
     deltas = resolve_delta_timestamps(policy.config, meta)
 
     def step(batch):
-        loss, _ = policy({CAMERA: batch[CAMERA], "action": batch["action"]})
+        frames = batch[CAMERA]
+        if frames.dtype == torch.uint8:  # as lerobot-train does with its loader's uint8 frames
+            frames = frames.to(dtype=torch.float32) / 255.0
+        loss, _ = policy({CAMERA: frames, "action": batch["action"]})
         optimizer.zero_grad()
         loss.backward()
         optimizer.step()
@@ -197,31 +230,51 @@ def loader_rows(root: Path, batch_size: int, iterations: int, workers: int) -> l
             step(next(batches))
         return (time.perf_counter() - start) / iterations
 
-    def loader(context: str):
-        dataset = LeRobotDataset("lfs/dmc_reacher_easy", root=root, delta_timestamps=deltas)
+    def loader(context: str, workers: int):
+        # lerobot-train's dataset: frames stay uint8 through the workers (its factory's return_uint8)
+        dataset = LeRobotDataset("lfs/dmc_reacher_easy", root=root, delta_timestamps=deltas,
+                                 return_uint8=True)
         data = torch.utils.data.DataLoader(dataset, batch_size=batch_size, shuffle=True, num_workers=workers,
                                            drop_last=True, multiprocessing_context=context,
                                            persistent_workers=True, prefetch_factor=2)
         while True:
             yield from data
 
-    rows = []
-    in_memory_batch = None
-    for cached in (True, False):
+    # lerobot train's loader (frame cache, its default workers), the same with another worker count,
+    # and LeRobot's own reads (no frame cache; spawn, LeRobot's default start method). Each loader's
+    # workers start with the cache switch as it was set then; the rounds interleave the feeds so a
+    # slow minute on a shared machine does not land on one of them only.
+    other = 1 if workers > 1 else 2
+    feeds = {}
+    for cached, n in ((True, workers), (True, other), (False, workers)):
         if cached:
             frame_cache.enable()
         else:
             frame_cache.disable()
-        batches = loader("fork" if cached else "spawn")  # lerobot train's setting / LeRobot's default
-        seconds = timed(batches)
-        if in_memory_batch is None:
-            in_memory_batch = next(batches)
-        rows.append({"feed": "LeRobot loader, frame cache and column tables" if cached
-                     else "LeRobot loader, its own reads (video seeking, Arrow rows)", "s": seconds})
-        del batches
+        label = "frame cache and column tables" if cached else "its own reads (video seeking, Arrow rows)"
+        label = f"LeRobot loader, {label}, {n} worker{'s' if n > 1 else ''}" + \
+            (" (lerobot train's default)" if cached and n == workers else "")
+        feeds[label] = loader("fork" if cached else "spawn", n)
+        next(feeds[label])  # its workers start now
     frame_cache.disable()
-    memory = timed(iter(lambda: in_memory_batch, None))
-    rows.append({"feed": "batches in memory", "s": memory})
+    in_memory_batch = next(feeds[next(iter(feeds))])
+    in_memory_batch[CAMERA] = in_memory_batch[CAMERA].to(dtype=torch.float32) / 255.0
+    feeds["batches in memory"] = iter(lambda: in_memory_batch, None)
+    times: dict[str, list[float]] = {label: [] for label in feeds}
+    for _ in range(rounds):
+        for label, batches in feeds.items():
+            times[label].append(timed(batches))
+    rows = [{"feed": label, "s": statistics.median(seconds)} for label, seconds in times.items()]
+    # The default loader's own cost: batches fetched with no step to overlap them with.
+    default = feeds[next(iter(feeds))]
+    for _ in range(2 * workers):  # what its workers had queued (prefetch_factor 2 each)
+        next(default)
+    fetched = max(iterations, 16)
+    start = time.perf_counter()
+    for _ in range(fetched):
+        next(default)
+    rows.insert(1, {"feed": "(the same loader alone, no training step: its cost per batch)",
+                    "s": (time.perf_counter() - start) / fetched})
     return rows
 
 
@@ -255,6 +308,39 @@ def eval_rows(episodes: int, length: int) -> list[dict]:
                          "episodes_per_min": 60 * episodes / seconds,
                          "returns": [round(e["sum_reward"], 3) for e in info["per_episode"]]})
     return rows
+
+
+def env_steps_per_s(seconds: float) -> float:
+    """Steps per second of the evaluation's env alone (zero actions, one frame rendered per step)."""
+    import numpy as np
+
+    from lfs_lerobot.envs.dmc import DmcEnv
+
+    env = DmcEnv("walker_stand", ("side",), 84, render_quality="fast")
+    env.reset(seed=0)
+    action = np.zeros(env.action_space.shape, np.float32)
+    env.step(action)
+    steps, start = 0, time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        env.step(action)
+        steps += 1
+    rate = steps / (time.perf_counter() - start)
+    env.close()
+    return rate
+
+
+def env_scaling(seconds: float) -> dict:
+    """The env alone in one worker process, then one per core at once: how far the simulator and its
+    renderer scale across the cores with no policy and no rollout loop in between."""
+    import multiprocessing
+
+    cores = os.cpu_count() or 1
+    context = multiprocessing.get_context("spawn")
+    with context.Pool(1) as pool:
+        one = pool.apply(env_steps_per_s, (seconds,))
+    with context.Pool(cores) as pool:
+        every = sum(pool.map(env_steps_per_s, [seconds] * cores))
+    return {"one": one, "every": every, "cores": cores}
 
 
 def render_rows(frames: int) -> list[dict]:
@@ -308,7 +394,7 @@ def cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
-def train_section(train, batch_size: int) -> list[str]:
+def train_section(train, batch_size: int, bound: list[dict] | None = None) -> list[str]:
     lines = [f"## Training step (lfs_aug, batch {batch_size}, frame stack 3)", "",
              "| frame | GFLOP / iteration | plain path s/it | default path s/it | speed-up | plain GFLOP/s "
              "| default GFLOP/s | fp32 matmul GFLOP/s | default / matmul | paper (GPU, different machine) |",
@@ -341,6 +427,19 @@ def train_section(train, batch_size: int) -> list[str]:
               "| frame | " + " | ".join(kinds) + " |", "|---" * (len(kinds) + 1) + "|"]
     lines += [f"| {r['side']} px | " + " | ".join(f"{r['profile'][k]:.0%}" for k in kinds) + " |"
               for r in train]
+    if bound:
+        lines += ["", "What bounds the step: the same five convolutions alone (no batch norm, no ReLU; "
+                  "forward and backward, channels-last fp32), at the policy's 32 filters and at 128, "
+                  "measured right after the rows above:", "",
+                  "| frame | convolutions alone, 32 filters GFLOP/s | / matmul | 128 filters GFLOP/s | "
+                  "/ matmul | matmul GFLOP/s |", "|---|---|---|---|---|---|"]
+        lines += [f"| {b['side']} px | {b['conv32']:.1f} | {b['conv32'] / b['matmul']:.0%} | "
+                  f"{b['conv128']:.1f} | {b['conv128'] / b['matmul']:.0%} | {b['matmul']:.1f} |"
+                  for b in bound]
+        lines += ["", "With 32 channels a 3x3 convolution is a product of reduction depth 27 (first layer) "
+                  "or 288 and width 32: too little work per byte moved for the matmul kernel's rate, "
+                  "and batch norm and ReLU (profile above) only move bytes; the step's ceiling is the "
+                  "32-filter row, not the matmul column."]
     lines += ["", "FLOPs: 2 x multiply-adds of the five 3x3 stride-2 convolutions (from the layer shapes, "
               "224 px crop at 256, 74 at 84) and the MLP head, times 3 for forward + backward. "
               "Matmul: a 2048 x 2048 fp32 product, same threads, measured before and after."]
@@ -348,13 +447,22 @@ def train_section(train, batch_size: int) -> list[str]:
 
 
 def loader_section(loader) -> list[str]:
-    lines = ["## Data loader (84 px reacher, lerobot-train's loader, 2 workers) into the default step", "",
+    lines = ["## Data loader (84 px reacher, lerobot-train's loader) into the default step, batch 256", "",
              "| feed | s / iteration | vs batches in memory |", "|---|---|---|"]
     memory = loader[-1]["s"]
-    return lines + [f"| {r['feed']} | {r['s']:.3f} | {r['s'] / memory:.2f}x |" for r in loader]
+    alone = next((r["s"] for r in loader if r["feed"].startswith("(the same loader alone")), None)
+    lines += [f"| {r['feed']} | {r['s']:.3f} | {r['s'] / memory:.2f}x |" for r in loader]
+    if alone is not None:
+        lines += ["", f"What bounds it: the loader's workers and the training step share the same "
+                  f"{os.cpu_count()} cores, so what the workers spend on a batch ({alone:.3f} s alone, "
+                  f"{alone / memory:.0%} of a step) comes out of the step's time, and each worker that "
+                  "wakes preempts one of the step's torch threads, which the other then waits for. "
+                  "Each row is the median of interleaved rounds; single runs here spread by 10-20%. "
+                  "lerobot-train also turns the loader's uint8 frames into floats in the training process."]
+    return lines
 
 
-def eval_section(evaluation) -> list[str]:
+def eval_section(evaluation, scaling: dict | None = None) -> list[str]:
     lines = ["## Evaluation (walker_stand, 84 px, fast rendering, untrained lfs_aug, same seeds)", "",
              "| envs | policy's torch threads | episodes / min | per-seed returns |", "|---|---|---|---|"]
     lines += [f"| {r['envs']} | {r['torch_threads']} | {r['episodes_per_min']:.1f} | {r['returns']} |"
@@ -364,7 +472,15 @@ def eval_section(evaluation) -> list[str]:
                     f"parallel / sequential with the same thread rule: {parallel / sequential:.2f}x. The "
                     "first row is the evaluation before this change (one env, torch's default threads); "
                     "the evaluator now gives the policy the cores the envs leave free "
-                    "(`evaluation.policy_threads`): torch's spinning threads competed with the renderer's."]
+                    "(`evaluation.policy_threads`): torch's spinning threads competed with the renderer's.",
+                    *(["", f"What bounds it: the env alone (same task and frames, zero actions, no policy) "
+                       f"steps {scaling['one']:.0f}/s in one process and {scaling['every']:.0f}/s in "
+                       f"{scaling['cores']} at once ({scaling['every'] / scaling['one']:.2f}x), so the "
+                       "simulator and renderer scale across the cores; LeRobot's rollout is synchronous, "
+                       "though: every step the envs wait for the policy's batched action (preprocessing, "
+                       "ConvNet, postprocessing on one core) and the policy waits for the slowest env, "
+                       "with a pipe round trip per env in between, so the policy's share of a step is "
+                       "not overlapped."] if scaling else [])]
 
 
 def render_section(render) -> list[str]:
@@ -382,15 +498,17 @@ def inference_section(inference) -> list[str]:
     return lines + [f"| {r['policy']} | {r['side']} px | {r['ms']:.1f} | {paper} |" for r in inference]
 
 
-def report(command: str, train, loader, evaluation, render, inference, batch_size: int) -> str:
+def report(command: str, train, loader, evaluation, render, inference, batch_size: int,
+           bound: list[dict] | None = None, scaling: dict | None = None) -> str:
     """The Markdown report of the sections measured (None: not measured in this run)."""
     lines = [f"Produced by `{command}`", "",
              "# Speed: training step, data loader, evaluation, rendering, inference", "",
              f"Machine: {os.cpu_count()} cores, {cpu_model()}; torch {torch.__version__} "
              f"({torch.get_num_threads()} threads); every row below measured in this one run, side by side; "
              f"load average at the end {os.getloadavg()[0]:.1f} (other jobs on the machine slow every row)."]
-    sections = ((train, lambda rows: train_section(rows, batch_size)), (loader, loader_section),
-                (evaluation, eval_section), (render, render_section), (inference, inference_section))
+    sections = ((train, lambda rows: train_section(rows, batch_size, bound)), (loader, loader_section),
+                (evaluation, lambda rows: eval_section(rows, scaling)), (render, render_section),
+                (inference, inference_section))
     for rows, section in sections:
         if rows is not None:
             lines += ["", *section(rows)]
@@ -409,19 +527,21 @@ def main() -> None:
         parser.error(f"unknown sections {sorted(unknown)}; choose from {','.join(SECTIONS)}")
     repeats = 2 if args.quick else 5
     batch_size = 256
-    train = loader = evaluation = render = inference = None
+    train = loader = evaluation = render = inference = bound = scaling = None
     if "train" in sections:
         train = training_rows([84, 256], batch_size, repeats)
-        print(train, flush=True)
+        bound = bound_rows(train, batch_size, repeats)
+        print(train, bound, flush=True)
     if "loader" in sections:
         with tempfile.TemporaryDirectory() as tmp:
             os.environ["HF_LEROBOT_HOME"] = str(Path(tmp) / "home")  # a cold frame cache
             root = make_dataset(Path(tmp) / "ds", 84, episodes=6 if args.quick else 20, length=100)
-            loader = loader_rows(root, batch_size, 2 if args.quick else 8, workers=2)
+            loader = loader_rows(root, batch_size, 2 if args.quick else 16, rounds=1 if args.quick else 3)
         print(loader, flush=True)
     if "eval" in sections:
-        evaluation = eval_rows(episodes=4, length=50 if args.quick else 200)
-        print(evaluation, flush=True)
+        evaluation = eval_rows(episodes=4 if args.quick else 8, length=50 if args.quick else 200)
+        scaling = env_scaling(2 if args.quick else 8)
+        print(evaluation, scaling, flush=True)
     if "render" in sections:
         render = render_rows(10 if args.quick else 50)
         print(render, flush=True)
@@ -430,7 +550,7 @@ def main() -> None:
     command = "python bench/speed.py" + (" --quick" if args.quick else "") + \
         (f" --sections {args.sections}" if sections != list(SECTIONS) else "") + \
         (f" --out {args.out}" if args.out != Path("docs/results/speed.md") else "")
-    text = report(command, train, loader, evaluation, render, inference, batch_size)
+    text = report(command, train, loader, evaluation, render, inference, batch_size, bound, scaling)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(text)
     print(text)
