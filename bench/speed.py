@@ -214,11 +214,12 @@ def loader_rows(root: Path, batch_size: int, iterations: int, rounds: int) -> li
     optimizer = torch.optim.Adam(policy.parameters(), lr=1e-3)
     deltas = resolve_delta_timestamps(policy.config, meta)
 
+    def as_float(frames: torch.Tensor) -> torch.Tensor:
+        """The loader's uint8 frames as floats in [0, 1], as lerobot-train turns them before its step."""
+        return frames.to(dtype=torch.float32) / 255.0 if frames.dtype == torch.uint8 else frames
+
     def step(batch):
-        frames = batch[CAMERA]
-        if frames.dtype == torch.uint8:  # as lerobot-train does with its loader's uint8 frames
-            frames = frames.to(dtype=torch.float32) / 255.0
-        loss, _ = policy({CAMERA: frames, "action": batch["action"]})
+        loss, _ = policy({CAMERA: as_float(batch[CAMERA]), "action": batch["action"]})
         optimizer.zero_grad()
         loss.backward()
         optimizer.step()
@@ -257,8 +258,9 @@ def loader_rows(root: Path, batch_size: int, iterations: int, rounds: int) -> li
         feeds[label] = loader("fork" if cached else "spawn", n)
         next(feeds[label])  # its workers start now
     frame_cache.disable()
-    in_memory_batch = next(feeds[next(iter(feeds))])
-    in_memory_batch[CAMERA] = in_memory_batch[CAMERA].to(dtype=torch.float32) / 255.0
+    default = next(iter(feeds.values()))
+    in_memory_batch = next(default)
+    in_memory_batch[CAMERA] = as_float(in_memory_batch[CAMERA])
     feeds["batches in memory"] = iter(lambda: in_memory_batch, None)
     times: dict[str, list[float]] = {label: [] for label in feeds}
     for _ in range(rounds):
@@ -266,7 +268,6 @@ def loader_rows(root: Path, batch_size: int, iterations: int, rounds: int) -> li
             times[label].append(timed(batches))
     rows = [{"feed": label, "s": statistics.median(seconds)} for label, seconds in times.items()]
     # The default loader's own cost: batches fetched with no step to overlap them with.
-    default = feeds[next(iter(feeds))]
     for _ in range(2 * workers):  # what its workers had queued (prefetch_factor 2 each)
         next(default)
     fetched = max(iterations, 16)
@@ -274,7 +275,7 @@ def loader_rows(root: Path, batch_size: int, iterations: int, rounds: int) -> li
     for _ in range(fetched):
         next(default)
     rows.insert(1, {"feed": "(the same loader alone, no training step: its cost per batch)",
-                    "s": (time.perf_counter() - start) / fetched})
+                    "s": (time.perf_counter() - start) / fetched, "alone": True})
     return rows
 
 
@@ -450,7 +451,7 @@ def loader_section(loader) -> list[str]:
     lines = ["## Data loader (84 px reacher, lerobot-train's loader) into the default step, batch 256", "",
              "| feed | s / iteration | vs batches in memory |", "|---|---|---|"]
     memory = loader[-1]["s"]
-    alone = next((r["s"] for r in loader if r["feed"].startswith("(the same loader alone")), None)
+    alone = next((r["s"] for r in loader if r.get("alone")), None)
     lines += [f"| {r['feed']} | {r['s']:.3f} | {r['s'] / memory:.2f}x |" for r in loader]
     if alone is not None:
         lines += ["", f"What bounds it: the loader's workers and the training step share the same "
