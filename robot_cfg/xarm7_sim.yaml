@@ -16,8 +16,8 @@ robot:                    # XarmSimConfig fields (--robot.<key>)
   home: [0.4, 0.0, 0.25]
   episode_length: 50      # the paper's episode length
   seed: 0                 # scene of episode i: seed + i (lerobot record continues the count on resume)
-  reach_goal_min: [0.3, -0.2, 0.05]   # blue target, uniform in this box
-  reach_goal_max: [0.55, 0.2, 0.3]
+  reach_goal_min: [0.3, -0.2, 0.025]  # blue target (2.5 cm ball) resting on the table, uniform in
+  reach_goal_max: [0.55, 0.2, 0.025]  # this area, as a real target sits on the table
   pick_object_min: [0.35, -0.15, 0.0] # red octagonal prism on the table (xy; z ignored)
   pick_object_max: [0.55, 0.15, 0.0]
   reach_threshold: 0.05   # success: end-effector within 5 cm of the target at the end

@@ -103,9 +103,11 @@ class XarmSimConfig(XarmCommonConfig):
 
     episode_length: int = 50
     seed: int = 0  # the scene of episode i is drawn with seed + i
-    # Random target (reach) / object (pick) positions, xyz boxes in metres (z ignored for pick).
-    reach_goal_min: list[float] = field(default_factory=lambda: [0.3, -0.2, 0.05])
-    reach_goal_max: list[float] = field(default_factory=lambda: [0.55, 0.2, 0.3])
+    # Random target (reach) / object (pick) positions, xyz boxes in metres (z ignored for pick). The
+    # reach target rests on the table (z: its 2.5 cm radius), as a real one does; a box with a z range
+    # floats it (a 3-D goal that one camera sees without depth).
+    reach_goal_min: list[float] = field(default_factory=lambda: [0.3, -0.2, 0.025])
+    reach_goal_max: list[float] = field(default_factory=lambda: [0.55, 0.2, 0.025])
     pick_object_min: list[float] = field(default_factory=lambda: [0.35, -0.15, 0.0])
     pick_object_max: list[float] = field(default_factory=lambda: [0.55, 0.15, 0.0])
     reach_threshold: float = 0.05  # m: success when the end-effector ends this close to the goal
