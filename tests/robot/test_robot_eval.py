@@ -56,11 +56,9 @@ def test_policy_for_the_other_task_is_refused(twin_dataset, tmp_path, capsys):
     assert "outputs 4 action values, but task reach takes 3" in err and "Traceback" not in err
 
 
-def test_scripted_eval_on_the_twin_matches_an_independent_replay(tmp_path):
-    """The report's verdicts against a replay written out here: the same demonstrator (noise 0.1, seed 0)
-    on fresh twins reset to seeds 1000.., success measured from the world state (end-effector to goal).
-    Two trial lengths, so that both verdicts occur: the target rests on the table, about 11 full-speed
-    commands below the home pose, so 6 commands fall short of every goal and 14 reach each one."""
+def replay_scripted_reach(trials: int, length: int) -> list[bool]:
+    """The scripted demonstrator (noise 0.1, seed 0) replayed here on a fresh twin reset to seeds
+    1000.., each trial's verdict measured from the world state (end-effector to goal)."""
     import numpy as np
 
     from lfs_lerobot.robot.configuration_xarm import XarmSimConfig
@@ -68,28 +66,34 @@ def test_scripted_eval_on_the_twin_matches_an_independent_replay(tmp_path):
     from lfs_lerobot.robot.sim.expert import ScriptedExpert
     from lfs_lerobot.robot.sim.robot import XarmSim
 
+    fields = robot_fields("xarm7_sim", "reach", {"image_size": 32})
+    config = make_robot_config({**fields, "episode_length": length})
+    assert isinstance(config, XarmSimConfig)
+    twin, expert = XarmSim(config), ScriptedExpert(noise=0.1, seed=0)
+    twin.connect()
+    verdicts = []
+    for i in range(trials):
+        twin.reset_episode(1000 + i)
+        expert.reset()
+        for _ in range(length):
+            twin.get_observation()
+            twin.send_action(expert.act(twin))
+        verdicts.append(bool(np.linalg.norm(twin.world.ee_pos() - twin.world.goal) < config.reach_threshold))
+    twin.disconnect()
+    return verdicts
+
+
+def test_scripted_eval_on_the_twin_matches_an_independent_replay(tmp_path):
+    """The report's verdicts against the replay above. Two trial lengths, so that both verdicts occur:
+    the target rests on the table, about 11 full-speed commands below the home pose, so 6 commands fall
+    short of every goal and 14 reach each one."""
     trials, verdicts = 4, []
     for length in (6, 14):
         out = tmp_path / f"length{length}"
         assert main(["eval", "policy=scripted", "robot=xarm7_sim", "task=reach", f"trials={trials}",
                      f"episode_length={length}", "image_size=32", f"output_dir={out}"]) == 0
         report = json.loads((out / "robot_eval_xarm7_sim_reach.json").read_text())
-
-        fields = robot_fields("xarm7_sim", "reach", {"image_size": 32})
-        config = make_robot_config({**fields, "episode_length": length})
-        assert isinstance(config, XarmSimConfig)
-        twin, expert = XarmSim(config), ScriptedExpert(noise=0.1, seed=0)
-        twin.connect()
-        replayed = []
-        for i in range(trials):
-            twin.reset_episode(1000 + i)
-            expert.reset()
-            for _ in range(length):
-                twin.get_observation()
-                twin.send_action(expert.act(twin))
-            distance = np.linalg.norm(twin.world.ee_pos() - twin.world.goal)
-            replayed.append(bool(distance < config.reach_threshold))
-        twin.disconnect()
+        replayed = replay_scripted_reach(trials, length)
         assert [t["success"] for t in report["per_trial"]] == replayed
         assert [t["seed"] for t in report["per_trial"]] == [1000 + i for i in range(trials)]
         assert report["success_rate"] == sum(replayed) / trials
