@@ -64,7 +64,7 @@ def difference_interval(treated: list[float], control: list[float]) -> tuple[flo
     return diff, float(interval.low), float(interval.high)
 
 
-def _scale(metric: str) -> float:
+def metric_scale(metric: str) -> float:
     return 100.0 if metric == "success" else 1.0  # success rates are shown in percent, as the paper
 
 
@@ -79,7 +79,7 @@ def task_rows(study: dict[str, Any]) -> dict[str, Any]:
     interval, the difference, the oracle, the wall time and the curves."""
     results = study["results"]
     metric = next(iter(results.values()))[0]["metric"]
-    scale = _scale(metric)
+    scale = metric_scale(metric)
     row: dict[str, Any] = {"task": study["study"]["dataset"], "metric": metric, "policies": {}}
     for policy in POLICIES:
         runs = results.get(policy, [])

@@ -29,6 +29,7 @@ from lfs_lerobot.cli.resolve import ENV_OVERRIDES, default_root, resolve_dataset
 from lfs_lerobot.presets import PresetError, load_preset
 from lfs_lerobot.protocol import FIRST_EVAL_SEED, TOP_K, ProtocolConfig, evaluate_in_domain
 from lfs_lerobot.provenance import dataset_record, versions
+from lfs_lerobot.report import metric_scale
 
 COMMAND = Command(
     name="study",
@@ -63,15 +64,18 @@ def table(study: dict, results: dict[str, list[dict]]) -> str:
     lines = [f"# {study['description']}", "", "| policy | " + " | ".join(f"seed {s}" for s in study["seeds"])
              + " | mean | std |" + "".join(f" {d}: mean |" for d in domains),
              "|---" * (len(study["seeds"]) + 3 + len(domains)) + "|"]
+    metric = next(iter(results.values()))[0]["metric"]
+    scale = metric_scale(metric)  # success rates in percent, as in the report
     for label, runs in rows.items():
-        values = [r["top_k_mean"] for r in runs]
+        values = [scale * r["top_k_mean"] for r in runs]
         spread = statistics.stdev(values) if len(values) > 1 else 0.0
-        cells = [f"{statistics.mean(r['domains'][d]['top_k_mean'] for r in runs):.1f}" for d in domains]
+        cells = [f"{scale * statistics.mean(r['domains'][d]['top_k_mean'] for r in runs):.1f}"
+                 for d in domains]
         lines.append(f"| {label} | " + " | ".join(f"{v:.1f}" for v in values)
                      + f" | {statistics.mean(values):.1f} | {spread:.1f} |"
                      + "".join(f" {c} |" for c in cells))
-    metric = next(iter(results.values()))[0]["metric"]
-    lines += ["", f"Metric: {metric}, mean of the {TOP_K} best evaluations of each run"
+    unit = " (%)" if scale != 1 else ""
+    lines += ["", f"Metric: {metric}{unit}, mean of the {TOP_K} best evaluations of each run"
               + (f"; in {', '.join(domains)}: the same {TOP_K} checkpoints, same seeds." if domains else ".")]
     return "\n".join(lines)
 
