@@ -11,15 +11,17 @@ def test_success_rates_are_tabulated_in_percent():
     study = {"description": "pen", "seeds": [1, 2, 3]}
     # pen's lfs runs: 54.7, 52.0, 48.0% -> mean 51.57, sample std sqrt((3.13^2 + 0.43^2 + 3.57^2) / 2) = 3.37
     results = {"lfs": [_run("success", v) for v in (0.547, 0.52, 0.48)]}
-    row = next(line for line in table(study, results).splitlines() if line.startswith("| lfs |"))
+    text = table(study, results)
+    row = next(line for line in text.splitlines() if line.startswith("| lfs |"))
     assert row == "| lfs | 54.7 | 52.0 | 48.0 | 51.6 | 3.4 |"
-    assert "Metric: success (%)" in table(study, results)
+    assert "Metric: success (%)" in text
 
 
 def test_returns_are_tabulated_as_they_are():
     study = {"description": "reacher", "seeds": [1, 2]}
     results = {"lfs_aug": [_run("return", v) for v in (615.4, 646.6)]}
     # mean 631.0; sample std |646.6 - 615.4| / sqrt(2) = 22.06
-    row = next(line for line in table(study, results).splitlines() if line.startswith("| lfs_aug |"))
+    text = table(study, results)
+    row = next(line for line in text.splitlines() if line.startswith("| lfs_aug |"))
     assert row == "| lfs_aug | 615.4 | 646.6 | 631.0 | 22.1 |"
-    assert "Metric: return," in table(study, results)
+    assert "Metric: return," in text
