@@ -99,7 +99,7 @@ def task_rows(study: dict[str, Any]) -> dict[str, Any]:
 def table(rows: list[dict[str, Any]], scale_note: str) -> str:
     lines = [
         "| task | metric | lfs | lfs_aug | lfs_aug - lfs | oracle (same seeds) | paper lfs | paper lfs_aug "
-        "| seeds | wall time / run |",
+        "| seeds | wall time / run (median) |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for row in rows:
@@ -114,7 +114,7 @@ def table(rows: list[dict[str, Any]], scale_note: str) -> str:
         seeds = [len(row["policies"][p]["values"]) for p in POLICIES]
         cells.append("/".join(map(str, seeds)))
         walls = [w for p in POLICIES for w in row["policies"][p]["wall_s"] if w]
-        cells.append(f"{np.mean(walls) / 60:.0f} min" if walls else "-")
+        cells.append(f"{np.median(walls) / 60:.0f} min" if walls else "-")  # robust to a resumed run
         lines.append("| " + " | ".join(cells) + " |")
     lines += [
         "",
@@ -200,6 +200,8 @@ def write_report(studies: list[dict[str, Any]], out: Path, name: str, command: s
         f"# {name}: the paper's Table 2 (BC, LfS without and with augmentation) at a CPU scale",
         "",
         table(rows, scale_note),
+        "",
+        _wall_lines(studies) + " " + _median_total_line(rows),
         "",
         f"![learning curves]({curves.name})",
         "",
@@ -375,6 +377,18 @@ def _wall_lines(studies: list[dict[str, Any]]) -> str:
     each = "; ".join(f"{task}: {_hours(w)}" for task, w in walls)
     return (f"Total wall time of the runs (their recorded `wall_s`, dataset collection not included): "
             f"{_hours(sum(w for _, w in walls))} ({each}).")
+
+
+def _median_total_line(rows: list[dict[str, Any]]) -> str:
+    """What the studies cost at each task's median run: a resumed run's `wall_s` counts its interrupted
+    attempts, and a run beside another study runs slower, so the median is the figure to plan with."""
+    parts, total = [], 0.0
+    for row in rows:
+        walls = [w for p in POLICIES for w in row["policies"][p]["wall_s"] if w]
+        if walls:
+            parts.append(f"{row['task']}: {len(walls)} x {np.median(walls) / 60:.0f} min")
+            total += len(walls) * float(np.median(walls))
+    return f"At each task's median run: {_hours(total)} ({'; '.join(parts)})." if parts else ""
 
 
 # ----------------------------------------------------------------------------- data efficiency

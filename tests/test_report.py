@@ -21,10 +21,14 @@ def run(top_k_mean: float, metric: str, curve: list[float], wall_s: float = 600.
             "wall_s": wall_s}
 
 
-def study(dataset: str, metric: str, lfs: list[float], aug: list[float], oracle: float | None) -> dict:
+def study(dataset: str, metric: str, lfs: list[float], aug: list[float], oracle: float | None,
+          walls: list[float] | None = None) -> dict:
+    walls = walls or [600.0] * (len(lfs) + len(aug))
     return {"study": {"dataset": dataset, "description": dataset},
-            "results": {"lfs": [run(v, metric, [v / 2, v, v]) for v in lfs],
-                        "lfs_aug": [run(v, metric, [v / 2, v, v]) for v in aug]},
+            "results": {"lfs": [run(v, metric, [v / 2, v, v], w)
+                                for v, w in zip(lfs, walls[:len(lfs)], strict=True)],
+                        "lfs_aug": [run(v, metric, [v / 2, v, v], w)
+                                    for v, w in zip(aug, walls[len(lfs):], strict=True)]},
             "oracle": None if oracle is None else {metric: oracle, "episodes": 10}}
 
 
@@ -47,8 +51,9 @@ def welch(a: list[float], b: list[float]) -> tuple[float, float, float]:
     return ma - mb, ma - mb - half, ma - mb + half
 
 
+# One interrupted, resumed run (3600 s) among 900 s runs: the median says what a run costs.
 REACHER = study("dmc_reacher_easy", "return", lfs=[200.0, 260.0, 230.0], aug=[600.0, 650.0, 700.0],
-                oracle=980.0)
+                oracle=980.0, walls=[3600.0, 900.0, 900.0, 900.0, 900.0, 900.0])
 PEN = study("adroit_pen", "success", lfs=[0.2, 0.3, 0.1], aug=[0.6, 0.7, 0.8], oracle=0.75)
 
 
@@ -66,6 +71,11 @@ def test_table_intervals_difference_oracle_and_paper_figures(tmp_path):
     assert cell(t_interval([600.0, 650.0, 700.0])) in reacher
     assert cell(welch([600.0, 650.0, 700.0], [200.0, 260.0, 230.0])) in reacher
     assert "| 980.0 |" in reacher and "| 261.3 | 657.4 |" in reacher  # oracle; the paper's Table 2
+    assert reacher.endswith("| 3/3 | 15 min |")  # the median run, not the mean (22.5 min)
+    # recorded: 8100 s + 3600 s = 3.25 h; at the medians: 6 x 900 s + 6 x 600 s = 2.5 h
+    assert "(their recorded `wall_s`, dataset collection not included): 3.2 h" in text
+    assert ("At each task's median run: 2.5 h (dmc_reacher_easy: 6 x 15 min; adroit_pen: 6 x 10 min)."
+            in text)
     assert cell(t_interval([20.0, 30.0, 10.0])) in pen  # success rates in percent
     assert cell(welch([60.0, 70.0, 80.0], [20.0, 30.0, 10.0])) in pen
     assert "| 75.0 |" in pen and "| 22.0 | 74.8 |" in pen and "| 10 min |" in pen
