@@ -96,6 +96,11 @@ def task_rows(study: dict[str, Any]) -> dict[str, Any]:
     return row
 
 
+def _run_walls(row: dict[str, Any]) -> list[float]:
+    """The recorded wall times of a task row's runs (both policies; runs without one left out)."""
+    return [w for p in POLICIES for w in row["policies"][p]["wall_s"] if w]
+
+
 def table(rows: list[dict[str, Any]], scale_note: str) -> str:
     lines = [
         "| task | metric | lfs | lfs_aug | lfs_aug - lfs | oracle (same seeds) | paper lfs | paper lfs_aug "
@@ -113,7 +118,7 @@ def table(rows: list[dict[str, Any]], scale_note: str) -> str:
         cells += [f"{paper[p]:.1f}" if p in paper else "-" for p in POLICIES]
         seeds = [len(row["policies"][p]["values"]) for p in POLICIES]
         cells.append("/".join(map(str, seeds)))
-        walls = [w for p in POLICIES for w in row["policies"][p]["wall_s"] if w]
+        walls = _run_walls(row)
         cells.append(f"{np.median(walls) / 60:.0f} min" if walls else "-")  # robust to a resumed run
         lines.append("| " + " | ".join(cells) + " |")
     lines += [
@@ -384,7 +389,7 @@ def _median_total_line(rows: list[dict[str, Any]]) -> str:
     attempts, and a run beside another study runs slower, so the median is the figure to plan with."""
     parts, total = [], 0.0
     for row in rows:
-        walls = [w for p in POLICIES for w in row["policies"][p]["wall_s"] if w]
+        walls = _run_walls(row)
         if walls:
             parts.append(f"{row['task']}: {len(walls)} x {np.median(walls) / 60:.0f} min")
             total += len(walls) * float(np.median(walls))
