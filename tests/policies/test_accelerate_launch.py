@@ -3,6 +3,11 @@
 `accelerate launch --cpu --num_processes 2` starts a single process (accelerate's simple launcher
 spawns one unless mpirun is configured), so the two processes come from `--multi_gpu`, which runs
 torchrun; `--policy.device=cpu` then makes LeRobot's Accelerator use the CPU (gloo) on any machine.
+`--log_freq` is chosen so that the last step is not a log step: LeRobot's metric all-reduce on the last
+step, right before the checkpoint's and the end's barriers, can deadlock a rank on the CPU (gloo) as
+it exits: its main thread, holding the GIL, frees DDP's Reducer, whose ProcessGroupGloo joins its
+worker thread, which is freeing the barrier's chain of finished work (the metric tensors) and waits
+for the GIL (pytorch/pytorch#56297, still open in torch 2.11; seen once in about 15 runs here).
 Each rank logs its optimizer steps and a checksum of the parameters after each step through
 torch's global optimizer-step hook, installed by a `sitecustomize` on PYTHONPATH (nothing in LeRobot
 or the package is replaced).
@@ -17,21 +22,30 @@ import subprocess
 import sys
 from pathlib import Path
 
+import psutil
 import pytest
 import torch
 
 pytestmark = pytest.mark.slow
 
 STEPS = 4
+LOG_FREQ = 3  # one metric all-reduce across the ranks, not on the last step (the module's doc says why)
+STACKS_AFTER_S = 120  # a normal run takes well under a minute here
+TIMEOUT_S = 300
 
 RANK_LOGGER = '''
 import os
 if os.environ.get("LFS_TEST_RANK_LOG") and os.environ.get("RANK") is not None:
+    import faulthandler
     import json
     import torch
     from torch.optim.optimizer import register_optimizer_step_post_hook
 
-    _log = os.path.join(os.environ["LFS_TEST_RANK_LOG"], "rank%s.jsonl" % os.environ["RANK"])
+    _dir, _rank = os.environ["LFS_TEST_RANK_LOG"], os.environ["RANK"]
+    _log = os.path.join(_dir, "rank%s.jsonl" % _rank)
+    # A rank still running after this long is stuck: its threads' stacks say where.
+    _stacks = open(os.path.join(_dir, "stacks-rank%s.txt" % _rank), "w")
+    faulthandler.dump_traceback_later(float(os.environ["LFS_TEST_STACKS_AFTER"]), file=_stacks)
 
     def _after_step(optimizer, args, kwargs):
         params = [p for group in optimizer.param_groups for p in group["params"]]
@@ -50,6 +64,23 @@ def free_loopback_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+def run_launcher(command: list[str], env: dict[str, str], ranks: Path) -> tuple[int, str]:
+    """Run the launcher; past TIMEOUT_S kill it and its ranks and fail with the ranks' stacks (a plain
+    `subprocess.run` timeout kills the launcher only: torchrun starts each rank in a session of its own)."""
+    process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        logs, _ = process.communicate(timeout=TIMEOUT_S)
+        return process.returncode, logs
+    except subprocess.TimeoutExpired:
+        launcher = psutil.Process(process.pid)
+        for p in [*launcher.children(recursive=True), launcher]:
+            p.kill()
+        logs, _ = process.communicate()
+    stacks = "\n".join(f"--- {p.name}\n{p.read_text()}" for p in sorted(ranks.glob("stacks-*.txt")))
+    pytest.fail(f"still running after {TIMEOUT_S} s; the ranks' stacks at {STACKS_AFTER_S} s:\n{stacks}\n"
+                f"--- output\n{logs[-6000:]}")
 
 
 def checksum(params) -> tuple[float, float]:
@@ -72,17 +103,18 @@ def test_accelerate_launch_trains_lfs_aug_on_two_processes_and_the_checkpoint_re
         str(bin_dir / "lerobot-train"), "--policy.type=lfs_aug", "--policy.push_to_hub=false",
         "--policy.device=cpu", "--dataset.repo_id=lfs/dmc_reacher_easy",
         f"--dataset.root={tiny_reacher_dataset}",
-        f"--steps={STEPS}", "--batch_size=4", "--num_workers=0", f"--save_freq={STEPS}", "--log_freq=1",
+        f"--steps={STEPS}", "--batch_size=4", "--num_workers=0", f"--save_freq={STEPS}",
+        f"--log_freq={LOG_FREQ}",
         f"--output_dir={out}", "--wandb.enable=false", "--seed=3",
     ]
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(hook), os.environ.get("PYTHONPATH", "")]),
-           "LFS_TEST_RANK_LOG": str(ranks), "MASTER_ADDR": "127.0.0.1", "OMP_NUM_THREADS": "1"}
-    done = subprocess.run(command, env=env, capture_output=True, text=True, timeout=900)
-    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-5000:]
-    logs = done.stdout + done.stderr
+           "LFS_TEST_RANK_LOG": str(ranks), "LFS_TEST_STACKS_AFTER": str(STACKS_AFTER_S),
+           "MASTER_ADDR": "127.0.0.1", "OMP_NUM_THREADS": "1"}
+    returncode, logs = run_launcher(command, env, ranks)
+    assert returncode == 0, logs[-8000:]
     assert "Effective batch size: 4 x 2 = 8" in logs  # LeRobot's own account of the two processes
 
-    steps = {p.stem: [json.loads(line) for line in p.read_text().splitlines()] for p in ranks.iterdir()}
+    steps = {p.stem: [json.loads(line) for line in p.read_text().splitlines()] for p in ranks.glob("*.jsonl")}
     assert sorted(steps) == ["rank0", "rank1"]  # both processes ran optimizer steps ...
     assert all(len(s) == STEPS and all(e["world_size"] == 2 for e in s) for s in steps.values())
     for a, b in zip(steps["rank0"], steps["rank1"], strict=True):  # ... on one model, kept in sync by DDP
