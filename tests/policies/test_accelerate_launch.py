@@ -7,7 +7,7 @@ torchrun; `--policy.device=cpu` then makes LeRobot's Accelerator use the CPU (gl
 step, right before the checkpoint's and the end's barriers, can deadlock a rank on the CPU (gloo) as
 it exits: its main thread, holding the GIL, frees DDP's Reducer, whose ProcessGroupGloo joins its
 worker thread, which is freeing the barrier's chain of finished work (the metric tensors) and waits
-for the GIL (pytorch/pytorch#56297, still open in torch 2.11; seen once in about 15 runs here).
+for the GIL (pytorch/pytorch#56297, still open in torch 2.11; 1 run in 13 hung here with `--log_freq=1`).
 Each rank logs its optimizer steps and a checksum of the parameters after each step through
 torch's global optimizer-step hook, installed by a `sitecustomize` on PYTHONPATH (nothing in LeRobot
 or the package is replaced).
