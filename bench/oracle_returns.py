@@ -8,9 +8,9 @@ true state, without rendering and without the collection's `action_noise`, on th
 are evaluated on (1000..). This is the figure to hold against the prior work's experts (DMControl
 DDPG: walker_stand 971, walker_walk 918, reacher_easy 963, cheetah_run 759, finger_spin 743).
 
-`--actor zero` (all-zero actions) and `--actor random` (uniform in the action space, one seeded stream)
-give a task's floor instead: what a policy that ignores its images scores, the figure to read a
-collapsed return against (e.g. a test domain's).
+`--actor zero` (all-zero actions) and `--actor random` (uniform in the action space, one seeded stream;
+`analysis.learnability.blind_actor`) give a task's floor instead: what a policy that ignores its images
+scores, the figure to read a collapsed return against (e.g. a test domain's).
 """
 
 from __future__ import annotations
@@ -26,21 +26,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-def floor_actor(kind: str):
-    """`act(sim)` of an actor that ignores the state: all zeros, or uniform in the action space."""
-    rng = np.random.default_rng(0)
-
-    def act(sim) -> np.ndarray:
-        space = sim.action_space
-        if kind == "zero":
-            return np.zeros(space.shape, dtype=space.dtype)
-        return rng.uniform(space.low, space.high).astype(space.dtype)
-
-    return act
-
-
 def oracle_episodes(preset_name: str, episodes: int, actor: str = "oracle") -> dict:
-    from lfs_lerobot.analysis.learnability import true_state_episodes
+    from lfs_lerobot.analysis.learnability import blind_actor, true_state_episodes
     from lfs_lerobot.oracles.factory import make_oracle
     from lfs_lerobot.presets import load_preset
     from lfs_lerobot.protocol import ProtocolConfig
@@ -50,7 +37,7 @@ def oracle_episodes(preset_name: str, episodes: int, actor: str = "oracle") -> d
         oracle = make_oracle(preset["oracle"])
         act, reset, described = oracle.act, oracle.reset, oracle.describe()
     else:
-        act, reset, described = floor_actor(actor), None, {"kind": actor}
+        act, reset, described = blind_actor(actor), None, {"kind": actor}
     returns, successes = true_state_episodes(act, preset["env"], episodes, reset=reset)
     return {"preset": preset_name, "oracle": described, "episodes": episodes,
             "mean_return": float(np.mean(returns)), "std_return": float(np.std(returns)),

@@ -261,9 +261,21 @@ def normalized(run: dict[str, Any], domain: str, max_return: float) -> float:
     return PERCENT * value / max_return
 
 
+FLOOR_ROW = "zero actions (floor)"
+FLOOR_NOTE = ("zero actions (floor): all-zero actions on the same seeds (true state), what a policy that "
+              "ignores its images scores (`floor.json`); all tasks: the mean of the tasks' floors. ")
+
+
+def floors(studies: list[dict[str, Any]], max_return: float) -> dict[str, Any]:
+    """Each task's floor (the study's `floor`, if any) as a normalized return, and their mean ("pooled")."""
+    per_task = {s["study"]["dataset"]: PERCENT * s["floor"]["return"] / max_return
+                for s in studies if s.get("floor")}
+    return {"per_task": per_task, "pooled": float(np.mean(list(per_task.values()))) if per_task else None}
+
+
 def robustness_rows(studies: list[dict[str, Any]], max_return: float = 1000.0) -> dict[str, Any]:
     """Per policy and domain the normalized values of every run of every study (task), pooled, with their
-    mean and interval; and the same per task."""
+    mean and interval; and the same per task; and the tasks' floors."""
     domains = list(studies[0]["study"]["eval_domains"])
     policies = list(dict.fromkeys(p for s in studies for p in s["study"]["policies"]))
     pooled = {p: {d: [] for d in domains} for p in policies}
@@ -278,7 +290,7 @@ def robustness_rows(studies: list[dict[str, Any]], max_return: float = 1000.0) -
                 pooled[policy][d] += values[d]
     return {"domains": domains, "policies": policies,
             "pooled": {p: _intervals(by_domain) for p, by_domain in pooled.items()},
-            "per_task": per_task}
+            "per_task": per_task, "floor": floors(studies, max_return)}
 
 
 def robustness_table(rows: dict[str, Any], tasks: list[str], scale_note: str) -> str:
@@ -294,6 +306,10 @@ def robustness_table(rows: dict[str, Any], tasks: list[str], scale_note: str) ->
         cells += [f"{PAPER_TABLE3[d][policy]:.1f}" if policy in PAPER_TABLE3[d] else "-" for d in tested]
         cells.append(str(len(rows["pooled"][policy][domains[0]]["values"])))
         lines.append("| " + " | ".join(cells) + " |")
+    floor = rows["floor"]
+    if floor["pooled"] is not None:
+        cells = [FLOOR_ROW, *(f"{floor['pooled']:.1f}" for _ in domains), *("-" for _ in tested), "-"]
+        lines.append("| " + " | ".join(cells) + " |")
     best = ["best pre-trained (paper: max of PVR, MVP, R3M)", *("-" for _ in domains),
             *(f"{PAPER_TABLE3[d]['best pre-trained']:.1f}" for d in tested), "-"]
     lines.append("| " + " | ".join(best) + " |")
@@ -304,7 +320,8 @@ def robustness_table(rows: dict[str, Any], tasks: list[str], scale_note: str) ->
         f"{', '.join(tasks)} (tasks x seeds) with the {CONFIDENCE:.0%} confidence interval in brackets "
         "(Student's t, `scipy.stats.t`). Paper columns: the paper's Table 3 (5 seeds x 4 DMControl tasks, "
         "256 px, 100 epochs; its test domains are DMC-GB's color_hard and video_easy with DMC-GB's own "
-        f"colors and clips). This table: {scale_note}",
+        f"colors and clips). {FLOOR_NOTE if floor['pooled'] is not None else ''}"
+        f"This table: {scale_note}",
         "",
         "Per task:",
         "",
@@ -314,6 +331,9 @@ def robustness_table(rows: dict[str, Any], tasks: list[str], scale_note: str) ->
     for task in tasks:
         for policy, by_domain in rows["per_task"][task].items():
             lines.append(f"| {task} | {policy} | " + " | ".join(_fmt(*by_domain[d]) for d in domains) + " |")
+        if task in floor["per_task"]:
+            lines.append(f"| {task} | {FLOOR_ROW} | " + " | ".join(f"{floor['per_task'][task]:.1f}"
+                                                                  for _ in domains) + " |")
     return "\n".join(lines)
 
 
@@ -341,6 +361,8 @@ def plot_robustness_bars(rows: dict[str, Any], path: Path) -> Path:
         paper = PAPER_TABLE3.get(d, {}).get("best pre-trained")
         if paper is not None:
             ax.plot([j - 0.4, j + 0.4], [paper, paper], ":", color="gray", lw=1)
+    if rows["floor"]["pooled"] is not None:
+        ax.axhline(rows["floor"]["pooled"], color="gray", ls="-.", lw=1, label=FLOOR_ROW)
     ax.set_xticks(range(len(domains)), [DOMAIN_NAMES.get(d, d) for d in domains], fontsize=8)
     ax.set_ylabel("normalized return x 100")
     ax.legend(fontsize=7)
@@ -401,7 +423,7 @@ def _median_total_line(rows: list[dict[str, Any]]) -> str:
 
 def data_efficiency_rows(studies: list[dict[str, Any]], max_return: float = 1000.0) -> dict[str, Any]:
     """Per policy and number of demonstrations the normalized values of every run, pooled over the studies
-    (tasks) and per task, with means and intervals."""
+    (tasks) and per task, with means and intervals; and the tasks' floors."""
     counts = sorted({n for s in studies for n in s["study"]["demos"]})
     policies = list(dict.fromkeys(p for s in studies for p in s["study"]["policies"]))
     pooled = {p: {n: [] for n in counts} for p in policies}
@@ -416,7 +438,8 @@ def data_efficiency_rows(studies: list[dict[str, Any]], max_return: float = 1000
                 pooled[policy][run["demos"]].append(value)
     return {"demos": counts, "policies": policies, "pooled": {p: _intervals(v) for p, v in pooled.items()},
             "per_task": {t: {p: _intervals(v) for p, v in by_policy.items()}
-                         for t, by_policy in per_task.items()}}
+                         for t, by_policy in per_task.items()},
+            "floor": floors(studies, max_return)}
 
 
 def _intervals(values: dict[Any, list[float]]) -> dict[Any, dict[str, Any]]:
@@ -428,10 +451,14 @@ def data_efficiency_table(rows: dict[str, Any], scale_note: str) -> str:
     lines = ["| task | policy | " + " | ".join(f"{n} demos" for n in counts) + " |",
              "|---|---|" + "---|" * len(counts)]
     groups = [("all tasks", rows["pooled"]), *rows["per_task"].items()]
+    floor = rows["floor"]
     for task, by_policy in groups:
         for policy, by_count in by_policy.items():
             cells = [_fmt(*by_count[n]["interval"]) if by_count[n]["interval"] else "-" for n in counts]
             lines.append(f"| {task} | {policy} | " + " | ".join(cells) + " |")
+        value = _floor_of(floor, task)
+        if value is not None:
+            lines.append(f"| {task} | {FLOOR_ROW} | " + " | ".join(f"{value:.1f}" for _ in counts) + " |")
     lines += [
         "",
         "Normalized return x 100 (return / 1000) of each run's mean of its 3 best evaluations; mean over the "
@@ -439,9 +466,15 @@ def data_efficiency_table(rows: dict[str, Any], scale_note: str) -> str:
         "(Student's t, `scipy.stats.t`). Every run takes the same optimizer steps whatever its number of "
         "demonstrations (epochs scaled by max(demos) / N). The paper's Figure 7 (DMControl, 3 seeds) gives "
         "no figures in its text: more demonstrations help every method, and at 100 LfS leads while frozen "
-        f"pre-trained representations do marginally better at 10. This table: {scale_note}",
+        f"pre-trained representations do marginally better at 10. "
+        f"{FLOOR_NOTE if floor['pooled'] is not None else ''}This table: {scale_note}",
     ]
     return "\n".join(lines)
+
+
+def _floor_of(floor: dict[str, Any], task: str) -> float | None:
+    """A report group's floor: "all tasks" is the tasks' mean."""
+    return floor["pooled"] if task == "all tasks" else floor["per_task"].get(task)
 
 
 def plot_data_efficiency(rows: dict[str, Any], path: Path) -> Path:
@@ -459,6 +492,9 @@ def plot_data_efficiency(rows: dict[str, Any], path: Path) -> Path:
             ax.plot(counts, mean, marker="o", label=policy)
             if not np.isnan(low).all():
                 ax.fill_between(counts, low, high, alpha=0.2)
+        value = _floor_of(rows["floor"], task)
+        if value is not None:
+            ax.axhline(value, color="gray", ls="-.", lw=1, label=FLOOR_ROW)
         ax.set_xscale("log")
         ax.set_xticks(rows["demos"], [str(n) for n in rows["demos"]])
         ax.set_xlabel("demonstrations")

@@ -52,10 +52,15 @@ FINGER = {p: [(c - 100, k - 20, v + 10) for c, k, v in runs] for p, runs in WALK
 FINGER["lfs"] = [(500, 100, 40), (560, 140, 80), (530, 90, 50)]
 
 
+# Zero-action returns per task (the floor; fabricated here, measured by `floor_on_eval_seeds`).
+FLOORS = {"dmc_walker_stand": 137.0, "dmc_finger_spin": 3.0}
+
+
 def robustness_study(dataset: str, figures: dict) -> dict:
     return {"study": {"dataset": dataset, "description": dataset, "policies": POLICIES, "seeds": [1, 2, 3],
                       "eval_domains": DOMAINS},
-            "results": {p: [run(*values) for values in runs] for p, runs in figures.items()}}
+            "results": {p: [run(*values) for values in runs] for p, runs in figures.items()},
+            "floor": {"return": FLOORS[dataset], "episodes": 10}}
 
 
 def percent(returns: list[float]) -> list[float]:
@@ -80,9 +85,12 @@ def test_table3_pools_tasks_and_seeds_with_the_papers_figures_beside(tmp_path):
     assert "| 53.1 | 33.0 |" in rows["lfs_jitter"] and "| 39.3 | 46.6 |" in rows["lfs_overlay"]
     assert "| - | - |" in rows["lfs"]  # no figure in the paper's table
     assert "| 37.2 | 9.2 |" in rows["best pre-trained (paper: max of PVR, MVP, R3M)"]
+    floor = "| zero actions (floor) | 7.0 | 7.0 | 7.0 | - | - | - |"  # the tasks' mean, (13.7 + 0.3) / 2
+    assert rows["zero actions (floor)"] == floor
     per_task = [line for line in text.splitlines() if line.startswith("| dmc_finger_spin | lfs |")]
     assert per_task == [f"| dmc_finger_spin | lfs | {cell(percent([500, 560, 530]))} | "
                         f"{cell(percent([100, 140, 90]))} | {cell(percent([40, 80, 50]))} |"]
+    assert "| dmc_walker_stand | zero actions (floor) | 13.7 | 13.7 | 13.7 |" in text
     runs = 2 * 4 * 3
     assert f"Total wall time of the runs (their recorded `wall_s`, dataset collection not included): " \
            f"{runs * (600 + 60 + 90) / 3600:.1f} h" in text
@@ -113,7 +121,8 @@ def demos_study(dataset: str, shift: float) -> dict:
     return {"study": {"dataset": dataset, "description": dataset, "policies": list(DEMOS), "seeds": [1, 2, 3],
                       "demos": [10, 25, 100]},
             "results": {p: [run(v + shift, 0, 0, wall_s=300.0, demos=n) for n, values in by_n.items()
-                            for v in values] for p, by_n in DEMOS.items()}}
+                            for v in values] for p, by_n in DEMOS.items()},
+            "floor": {"return": FLOORS[dataset], "episodes": 10}}
 
 
 def test_data_efficiency_table_and_plot(tmp_path):
@@ -127,6 +136,8 @@ def test_data_efficiency_table_and_plot(tmp_path):
         assert lines[("| dmc_finger_spin", policy)] == f"| dmc_finger_spin | {policy} | " \
             + " | ".join(finger) + " |"
     assert "| task | policy | 10 demos | 25 demos | 100 demos |" in text
+    assert lines[("| all tasks", "zero actions (floor)")].endswith("| 7.0 | 7.0 | 7.0 |")  # (13.7 + 0.3) / 2
+    assert lines[("| dmc_finger_spin", "zero actions (floor)")].endswith("| 0.3 | 0.3 | 0.3 |")
     assert f"{2 * 2 * 9 * 300 / 3600:.1f} h" in text
     image = matplotlib.image.imread(tmp_path / "de_demos.png")
     assert image.shape[1] > 500 and image.std() > 0  # all tasks + two task panels
@@ -138,10 +149,14 @@ def test_report_command_picks_the_layout_from_the_studies(tmp_path, capsys):
                         ("data_efficiency_walker_stand", demos_study("dmc_walker_stand", 0.0))):
         folders[name] = tmp_path / name
         folders[name].mkdir()
-        (folders[name] / "study.json").write_text(json.dumps(study))
+        unmeasured = {k: v for k, v in study.items() if k != "floor"}  # the report measures the floor
+        (folders[name] / "study.json").write_text(json.dumps(unmeasured))
     code = main(["report", "studies=data_efficiency_walker_stand",
                  f"study_dirs={folders['data_efficiency_walker_stand']}", f"output_dir={tmp_path / 'out'}"])
     assert code == 0 and (tmp_path / "out" / "data_efficiency_cpu_demos.png").is_file()
+    measured = json.loads((folders["data_efficiency_walker_stand"] / "floor.json").read_text())
+    row = f"| dmc_walker_stand | zero actions (floor) | {measured['return'] / 10:.1f} |"
+    assert row in (tmp_path / "out" / "data_efficiency_cpu.md").read_text()
     code = main(["report", "studies=robustness_walker_stand,data_efficiency_walker_stand",
                  f"study_dirs={folders['robustness_walker_stand']},{folders['data_efficiency_walker_stand']}"])
     assert code == 2 and "mixes kinds of study" in capsys.readouterr().err

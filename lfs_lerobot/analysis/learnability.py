@@ -105,6 +105,26 @@ def true_state_episodes(act, env_settings: dict, episodes: int, first_seed: int 
     return returns, successes
 
 
+BLIND_ACTORS = ("zero", "random")
+
+
+def blind_actor(kind: str, seed: int = 0):
+    """`act(sim)` of an actor that ignores the state and the images: all-zero actions ("zero") or
+    uniform in the action space ("random", one stream seeded by `seed`). Its return is a task's floor,
+    the figure to read a collapsed policy's return against."""
+    if kind not in BLIND_ACTORS:
+        raise ValueError(f"Unknown blind actor '{kind}'. Valid: {', '.join(BLIND_ACTORS)}.")
+    rng = np.random.default_rng(seed)
+
+    def act(sim) -> np.ndarray:
+        space = sim.action_space
+        if kind == "zero":
+            return np.zeros(space.shape, dtype=space.dtype)
+        return rng.uniform(space.low, space.high).astype(space.dtype)
+
+    return act
+
+
 def evaluate_on_true_state(act, env_settings: dict, episodes: int, first_seed: int = FIRST_EVAL_SEED,
                            reset=None) -> tuple[float, float]:
     """Mean return and success rate of `act(sim) -> action` over `episodes` seeds, no rendering."""

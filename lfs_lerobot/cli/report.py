@@ -64,6 +64,11 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
     if len(kinds) > 1:
         raise PresetError(f"studies= mixes kinds of study ({', '.join(sorted(kinds))}); one report each.")
     (kind,) = kinds
+    if kind != "table2":  # normalized returns that may collapse: the floor to read them against
+        from lfs_lerobot.cli.study import floor_on_eval_seeds
+
+        for study, folder in zip(studies, dirs, strict=True):
+            study["floor"] = floor_on_eval_seeds(study["study"], folder)
     command = shlex.join(["lerobot", "report", *(f"{k}={v}" for k, v in values.items())])
     out, name = Path(values.get("output_dir", "docs/results")), values.get("name", DEFAULT_NAMES[kind])
     note = "; ".join(scales) + "."

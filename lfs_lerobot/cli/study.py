@@ -142,7 +142,6 @@ def oracle_on_eval_seeds(study: dict, selection: dict[str, str], output_dir: Pat
     cached = output_dir / "oracle.json"
     if cached.is_file():
         return json.loads(cached.read_text())
-    from lfs_lerobot.analysis.learnability import true_state_episodes
     from lfs_lerobot.cli.resolve import resolve_dataset
     from lfs_lerobot.oracles.factory import make_oracle
 
@@ -150,15 +149,39 @@ def oracle_on_eval_seeds(study: dict, selection: dict[str, str], output_dir: Pat
     preset = load_preset("dataset", study["dataset"])
     if "oracle" not in preset or not dataset.metadata.get("env"):
         return None
-    default_episodes = preset.get("eval", {}).get("episodes", 10)
-    episodes = int(study.get("train", {}).get("eval_episodes", default_episodes))
     oracle = make_oracle(preset["oracle"])
-    env = dataset.metadata["env"]
-    returns, successes = true_state_episodes(oracle.act, env, episodes, reset=oracle.reset)
-    figure = {"return": sum(returns) / episodes, "success": sum(successes) / episodes, "episodes": episodes,
-              "first_seed": FIRST_EVAL_SEED, "returns": returns}
+    figure = _on_eval_seeds(oracle.act, dataset.metadata["env"], eval_episodes(study), oracle.reset)
     cached.write_text(json.dumps(figure, indent=2))
     return figure
+
+
+def floor_on_eval_seeds(study: dict, output_dir: Path) -> dict[str, Any]:
+    """All-zero actions on the runs' evaluation seeds, in the study's env on the true state: the task's
+    floor, what a policy that ignores its images scores (cached in `floor.json`)."""
+    cached = output_dir / "floor.json"
+    if cached.is_file():
+        return json.loads(cached.read_text())
+    from lfs_lerobot.analysis.learnability import blind_actor
+
+    env = load_preset("dataset", study["dataset"])["env"]  # the physics: image settings do not matter
+    figure = {**_on_eval_seeds(blind_actor("zero"), env, eval_episodes(study)), "actor": "zero"}
+    output_dir.mkdir(parents=True, exist_ok=True)
+    cached.write_text(json.dumps(figure, indent=2))
+    return figure
+
+
+def eval_episodes(study: dict) -> int:
+    """The episodes of each of the study's evaluations (its `train:` key, else its dataset preset's)."""
+    default = load_preset("dataset", study["dataset"]).get("eval", {}).get("episodes", 10)
+    return int(study.get("train", {}).get("eval_episodes", default))
+
+
+def _on_eval_seeds(act, env: dict, episodes: int, reset=None) -> dict[str, Any]:
+    from lfs_lerobot.analysis.learnability import true_state_episodes
+
+    returns, successes = true_state_episodes(act, env, episodes, reset=reset)
+    return {"return": sum(returns) / episodes, "success": sum(successes) / episodes, "episodes": episodes,
+            "first_seed": FIRST_EVAL_SEED, "returns": returns}
 
 
 def data_keys(study: dict, values: dict[str, str]) -> dict[str, str]:

@@ -71,3 +71,24 @@ def test_perturbed_demos_are_compared_with_the_oracle_run_on_the_clones_seeds(tm
     expected = evaluate_on_true_state(oracle.act, metadata["env"], 2, reset=oracle.reset)
     assert (result.oracle_return, result.oracle_success) == expected
     assert result.demo_return == metadata["mean_return"]
+
+
+def test_blind_actors_ignore_the_state_and_stay_in_the_action_space():
+    from lfs_lerobot.analysis.learnability import blind_actor, true_state_episodes
+    from lfs_lerobot.presets import load_preset
+
+    settings = load_preset("dataset", "dmc_walker_stand")["env"]
+    env = make_env(make_env_config({**settings, "cameras": []}))
+    space = env.unwrapped.action_space
+    actor = blind_actor("random", seed=3)
+    draws = np.stack([actor(env.unwrapped) for _ in range(200)])
+    again = blind_actor("random", seed=3)
+    assert np.array_equal(draws[0], again(env.unwrapped))  # one seeded stream
+    assert (draws >= space.low).all() and (draws <= space.high).all() and draws.std(axis=0).min() > 0.4
+    assert not blind_actor("zero")(env.unwrapped).any()
+    env.close()
+    # A walker that does nothing falls and lies there: its return is far from both 0 and the 1000 of standing.
+    returns, _ = true_state_episodes(blind_actor("zero"), settings, 1)
+    assert 20 < returns[0] < 400
+    with pytest.raises(ValueError, match="Valid: zero, random"):
+        blind_actor("oracle")
