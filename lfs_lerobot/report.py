@@ -331,9 +331,7 @@ def robustness_table(rows: dict[str, Any], tasks: list[str], scale_note: str) ->
     for task in tasks:
         for policy, by_domain in rows["per_task"][task].items():
             lines.append(f"| {task} | {policy} | " + " | ".join(_fmt(*by_domain[d]) for d in domains) + " |")
-        if task in floor["per_task"]:
-            lines.append(f"| {task} | {FLOOR_ROW} | " + " | ".join(f"{floor['per_task'][task]:.1f}"
-                                                                  for _ in domains) + " |")
+        lines += _floor_line(task, _floor_of(floor, task), len(domains))
     return "\n".join(lines)
 
 
@@ -456,9 +454,7 @@ def data_efficiency_table(rows: dict[str, Any], scale_note: str) -> str:
         for policy, by_count in by_policy.items():
             cells = [_fmt(*by_count[n]["interval"]) if by_count[n]["interval"] else "-" for n in counts]
             lines.append(f"| {task} | {policy} | " + " | ".join(cells) + " |")
-        value = _floor_of(floor, task)
-        if value is not None:
-            lines.append(f"| {task} | {FLOOR_ROW} | " + " | ".join(f"{value:.1f}" for _ in counts) + " |")
+        lines += _floor_line(task, _floor_of(floor, task), len(counts))
     lines += [
         "",
         "Normalized return x 100 (return / 1000) of each run's mean of its 3 best evaluations; mean over the "
@@ -475,6 +471,13 @@ def data_efficiency_table(rows: dict[str, Any], scale_note: str) -> str:
 def _floor_of(floor: dict[str, Any], task: str) -> float | None:
     """A report group's floor: "all tasks" is the tasks' mean."""
     return floor["pooled"] if task == "all tasks" else floor["per_task"].get(task)
+
+
+def _floor_line(task: str, value: float | None, columns: int) -> list[str]:
+    """A per-task table's floor row (the same value in every column), or none without a floor."""
+    if value is None:
+        return []
+    return [f"| {task} | {FLOOR_ROW} | " + " | ".join([f"{value:.1f}"] * columns) + " |"]
 
 
 def plot_data_efficiency(rows: dict[str, Any], path: Path) -> Path:
