@@ -140,8 +140,9 @@ def oracle_on_eval_seeds(study: dict, selection: dict[str, str], output_dir: Pat
     """The dataset's oracle, unperturbed, on the true state, on the runs' evaluation seeds (cached in
     `oracle.json`); None for data without a simulated oracle (teleoperated)."""
     cached = output_dir / "oracle.json"
-    if cached.is_file():
-        return json.loads(cached.read_text())
+    episodes = eval_episodes(study)
+    if (figure := _read_cache(cached, episodes)) is not None:
+        return figure
     from lfs_lerobot.cli.resolve import resolve_dataset
     from lfs_lerobot.oracles.factory import make_oracle
 
@@ -150,8 +151,8 @@ def oracle_on_eval_seeds(study: dict, selection: dict[str, str], output_dir: Pat
     if "oracle" not in preset or not dataset.metadata.get("env"):
         return None
     oracle = make_oracle(preset["oracle"])
-    figure = _on_eval_seeds(oracle.act, dataset.metadata["env"], eval_episodes(study), oracle.reset)
-    cached.write_text(json.dumps(figure, indent=2))
+    figure = _on_eval_seeds(oracle.act, dataset.metadata["env"], episodes, oracle.reset)
+    _write_cache(cached, figure)
     return figure
 
 
@@ -159,15 +160,30 @@ def floor_on_eval_seeds(study: dict, output_dir: Path) -> dict[str, Any]:
     """All-zero actions on the runs' evaluation seeds, in the study's env on the true state: the task's
     floor, what a policy that ignores its images scores (cached in `floor.json`)."""
     cached = output_dir / "floor.json"
-    if cached.is_file():
-        return json.loads(cached.read_text())
+    episodes = eval_episodes(study)
+    if (figure := _read_cache(cached, episodes)) is not None:
+        return figure
     from lfs_lerobot.analysis.learnability import blind_actor
 
     env = load_preset("dataset", study["dataset"])["env"]  # the physics: image settings do not matter
-    figure = {**_on_eval_seeds(blind_actor("zero"), env, eval_episodes(study)), "actor": "zero"}
-    output_dir.mkdir(parents=True, exist_ok=True)
-    cached.write_text(json.dumps(figure, indent=2))
+    figure = {**_on_eval_seeds(blind_actor("zero"), env, episodes), "actor": "zero"}
+    _write_cache(cached, figure)
     return figure
+
+
+def _read_cache(path: Path, episodes: int) -> dict[str, Any] | None:
+    """A cached figure, if it was measured on the runs' evaluation seeds now (the same first seed and
+    episode count): a study preset whose `eval_episodes` changed gets a new figure, not the old one."""
+    if not path.is_file():
+        return None
+    figure = json.loads(path.read_text())
+    same = figure.get("episodes") == episodes and figure.get("first_seed") == FIRST_EVAL_SEED
+    return figure if same else None
+
+
+def _write_cache(path: Path, figure: dict[str, Any]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(figure, indent=2))
 
 
 def eval_episodes(study: dict) -> int:

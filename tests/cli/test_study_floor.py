@@ -32,3 +32,13 @@ def test_the_floor_is_the_zero_action_return_on_the_evaluation_seeds_and_is_cach
     assert json.loads(cached.read_text()) == floor
     cached.write_text(json.dumps({**floor, "return": -1.0}))  # a second call reads the cache, runs nothing
     assert floor_on_eval_seeds(study, tmp_path)["return"] == -1.0
+
+
+def test_a_floor_cached_on_another_episode_count_is_measured_again(tmp_path):
+    (tmp_path / "floor.json").write_text(json.dumps(
+        {"return": -1.0, "success": 0.0, "episodes": 5, "first_seed": FIRST_EVAL_SEED,
+         "returns": [-1.0] * 5}))
+    floor = floor_on_eval_seeds({"dataset": "dmc_walker_stand", "train": {"eval_episodes": 1}}, tmp_path)
+    assert floor["episodes"] == 1
+    assert np.allclose(floor["returns"], [zero_action_return("walker", "stand", FIRST_EVAL_SEED)])
+    assert json.loads((tmp_path / "floor.json").read_text()) == floor
