@@ -9,6 +9,7 @@ import matplotlib.image
 import pytest
 
 from lfs_lerobot.cli import main
+from lfs_lerobot.protocol import FIRST_EVAL_SEED
 from lfs_lerobot.report import write_report
 
 T_975_DF2 = 4.302652729911275  # Student's t, 97.5% quantile, 2 degrees of freedom (tables)
@@ -120,7 +121,8 @@ def test_an_unfinished_study_reports_the_runs_finished_so_far(tmp_path, capsys):
         (folder / f"{policy}-seed{seed}" / "protocol.json").write_text(
             json.dumps(run(top, "return", [top / 2, top, top])))
     (folder / "lfs_aug-seed2").mkdir()  # started, not finished: no protocol.json
-    (folder / "oracle.json").write_text(json.dumps({"return": 980.0, "success": 1.0, "episodes": 10}))
+    (folder / "oracle.json").write_text(json.dumps(
+        {"return": 980.0, "success": 1.0, "episodes": 5, "first_seed": FIRST_EVAL_SEED}))  # reacher_cpu: 5
     code = main(["report", "studies=reacher_cpu", f"study_dirs={folder}", "name=partial",
                  f"output_dir={tmp_path / 'out'}"])
     assert code == 0
