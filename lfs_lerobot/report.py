@@ -489,17 +489,19 @@ def plot_data_efficiency(rows: dict[str, Any], path: Path) -> Path:
     groups = [("all tasks", rows["pooled"]), *rows["per_task"].items()]
     fig, axes = plt.subplots(1, len(groups), figsize=(3.6 * len(groups), 3.0), squeeze=False)
     for ax, (task, by_policy) in zip(axes[0], groups, strict=True):
-        for policy, by_count in by_policy.items():
+        for k, (policy, by_count) in enumerate(by_policy.items()):
             counts = [n for n in rows["demos"] if by_count[n]["interval"]]
             mean, low, high = (np.array([by_count[n]["interval"][i] for n in counts]) for i in range(3))
-            ax.plot(counts, mean, marker="o", label=policy)
-            if not np.isnan(low).all():
-                ax.fill_between(counts, low, high, alpha=0.2)
+            # error bars, not a band: a band is invisible at a count with no finished neighbour
+            spread = None if np.isnan(low).all() else np.nan_to_num([mean - low, high - mean])
+            dodge = 1.04 ** (k - (len(by_policy) - 1) / 2)  # policies side by side at one count (log axis)
+            ax.errorbar(np.array(counts) * dodge, mean, yerr=spread, marker="o", capsize=3, label=policy)
         value = _floor_of(rows["floor"], task)
         if value is not None:
             ax.axhline(value, color="gray", ls="-.", lw=1, label=FLOOR_ROW)
         ax.set_xscale("log")
         ax.set_xticks(rows["demos"], [str(n) for n in rows["demos"]])
+        ax.set_xlim(min(rows["demos"]) / 1.5, max(rows["demos"]) * 1.5)
         ax.set_xlabel("demonstrations")
         ax.set_ylabel("normalized return x 100")
         ax.set_title(task, fontsize=9)
