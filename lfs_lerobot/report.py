@@ -273,21 +273,28 @@ def floors(studies: list[dict[str, Any]], max_return: float) -> dict[str, Any]:
     return {"per_task": per_task, "pooled": float(np.mean(list(per_task.values()))) if per_task else None}
 
 
+def pool_tasks(per_task: list[list[float]]) -> list[float]:
+    """The runs of every task pooled, or none unless every task has the same number of runs: an unfinished
+    study would otherwise weigh its finished tasks more, or pool a different set of tasks per column."""
+    if not per_task or len({len(v) for v in per_task}) != 1:
+        return []
+    return [value for values in per_task for value in values]
+
+
 def robustness_rows(studies: list[dict[str, Any]], max_return: float = 1000.0) -> dict[str, Any]:
     """Per policy and domain the normalized values of every run of every study (task), pooled, with their
     mean and interval; and the same per task; and the tasks' floors."""
     domains = list(studies[0]["study"]["eval_domains"])
     policies = list(dict.fromkeys(p for s in studies for p in s["study"]["policies"]))
-    pooled = {p: {d: [] for d in domains} for p in policies}
-    per_task = {}
+    values, per_task = {}, {}
     for study in studies:
         task = study["study"]["dataset"]
-        per_task[task] = {}
-        for policy, runs in study["results"].items():
-            values = {d: [normalized(r, d, max_return) for r in runs] for d in domains}
-            per_task[task][policy] = {d: mean_interval(v) for d, v in values.items()}
-            for d in domains:
-                pooled[policy][d] += values[d]
+        values[task] = {p: {d: [normalized(r, d, max_return) for r in runs] for d in domains}
+                        for p, runs in study["results"].items()}
+        per_task[task] = {p: {d: mean_interval(v) for d, v in by_domain.items()}
+                          for p, by_domain in values[task].items()}
+    pooled = {p: {d: pool_tasks([by_policy.get(p, {}).get(d, []) for by_policy in values.values()])
+                  for d in domains} for p in policies}
     return {"domains": domains, "policies": policies,
             "pooled": {p: _intervals(by_domain) for p, by_domain in pooled.items()},
             "per_task": per_task, "floor": floors(studies, max_return)}
@@ -317,7 +324,8 @@ def robustness_table(rows: dict[str, Any], tasks: list[str], scale_note: str) ->
         "",
         "Normalized return x 100 (return / 1000): each run's mean of its 3 best clean evaluations (clean) "
         "and of the same 3 checkpoints on the same seeds in each test domain; mean over every run of "
-        f"{', '.join(tasks)} (tasks x seeds) with the {CONFIDENCE:.0%} confidence interval in brackets "
+        f"{', '.join(tasks)} (tasks x seeds, shown once every task has as many runs) with the "
+        f"{CONFIDENCE:.0%} confidence interval in brackets "
         "(Student's t, `scipy.stats.t`). Paper columns: the paper's Table 3 (5 seeds x 4 DMControl tasks, "
         "256 px, 100 epochs; its test domains are DMC-GB's color_hard and video_easy with DMC-GB's own "
         f"colors and clips). {FLOOR_NOTE if floor['pooled'] is not None else ''}"
@@ -424,16 +432,15 @@ def data_efficiency_rows(studies: list[dict[str, Any]], max_return: float = 1000
     (tasks) and per task, with means and intervals; and the tasks' floors."""
     counts = sorted({n for s in studies for n in s["study"]["demos"]})
     policies = list(dict.fromkeys(p for s in studies for p in s["study"]["policies"]))
-    pooled = {p: {n: [] for n in counts} for p in policies}
     per_task = {}
     for study in studies:
         task = study["study"]["dataset"]
         per_task[task] = {p: {n: [] for n in counts} for p in study["results"]}
         for policy, runs in study["results"].items():
             for run in runs:
-                value = normalized(run, "none", max_return)
-                per_task[task][policy][run["demos"]].append(value)
-                pooled[policy][run["demos"]].append(value)
+                per_task[task][policy][run["demos"]].append(normalized(run, "none", max_return))
+    pooled = {p: {n: pool_tasks([by_policy.get(p, {}).get(n, []) for by_policy in per_task.values()])
+                  for n in counts} for p in policies}
     return {"demos": counts, "policies": policies, "pooled": {p: _intervals(v) for p, v in pooled.items()},
             "per_task": {t: {p: _intervals(v) for p, v in by_policy.items()}
                          for t, by_policy in per_task.items()},
@@ -458,7 +465,8 @@ def data_efficiency_table(rows: dict[str, Any], scale_note: str) -> str:
     lines += [
         "",
         "Normalized return x 100 (return / 1000) of each run's mean of its 3 best evaluations; mean over the "
-        f"runs (all tasks: tasks x seeds; a task: its seeds) with the {CONFIDENCE:.0%} confidence interval "
+        "runs (all tasks: tasks x seeds, shown once every task has as many finished runs; a task: its seeds) "
+        f"with the {CONFIDENCE:.0%} confidence interval "
         "(Student's t, `scipy.stats.t`). Every run takes the same optimizer steps whatever its number of "
         "demonstrations (epochs scaled by max(demos) / N). The paper's Figure 7 (DMControl, 3 seeds) gives "
         "no figures in its text: more demonstrations help every method, and at 100 LfS leads while frozen "

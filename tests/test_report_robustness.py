@@ -14,8 +14,8 @@ from lfs_lerobot.envs.factory import frames_in_domains
 from lfs_lerobot.presets import load_preset
 from lfs_lerobot.report import write_data_efficiency_report, write_robustness_report
 
-# Student's t, 97.5% quantiles (tables): 2 and 5 degrees of freedom.
-T_975 = {2: 4.302652729911275, 5: 2.570581835636314}
+# Student's t, 97.5% quantiles (tables): 1, 2 and 5 degrees of freedom.
+T_975 = {1: 12.706204736174694, 2: 4.302652729911275, 5: 2.570581835636314}
 POLICIES = ["lfs", "lfs_aug", "lfs_jitter", "lfs_overlay"]
 DOMAINS = ["none", "color_hard", "video"]
 
@@ -141,6 +141,30 @@ def test_data_efficiency_table_and_plot(tmp_path):
     assert f"{2 * 2 * 9 * 300 / 3600:.1f} h" in text
     image = matplotlib.image.imread(tmp_path / "de_demos.png")
     assert image.shape[1] > 500 and image.std() > 0  # all tasks + two task panels
+
+
+def test_an_unfinished_task_is_left_out_of_the_pooled_cells_it_has_not_reached(tmp_path):
+    walker = demos_study("dmc_walker_stand", 0.0)
+    finger = demos_study("dmc_finger_spin", -50.0)  # so far: lfs's 100-demo seeds 1 and 2, no lfs_aug
+    finger["results"] = {"lfs": [r for r in finger["results"]["lfs"] if r["demos"] == 100][:2]}
+    text = write_data_efficiency_report([walker, finger], tmp_path, "de", "cmd", "84 px").read_text()
+    lines = {tuple(line.split(" | ")[:2]): line for line in text.splitlines() if line.startswith("| ")}
+    assert lines[("| all tasks", "lfs")] == "| all tasks | lfs | - | - | - |"  # walker 3 runs, finger 2
+    assert lines[("| all tasks", "lfs_aug")] == "| all tasks | lfs_aug | - | - | - |"
+    finger_lfs = f"| dmc_finger_spin | lfs | - | - | {cell(percent([600, 650]))} |"
+    assert lines[("| dmc_finger_spin", "lfs")] == finger_lfs
+    finger["results"]["lfs"].append(run(640, 0, 0, demos=100))  # its third seed: 100 demos pool again
+    text = write_data_efficiency_report([walker, finger], tmp_path, "de", "cmd", "84 px").read_text()
+    pooled = cell(percent(DEMOS["lfs"][100] + [600, 650, 640]))
+    assert f"| all tasks | lfs | - | - | {pooled} |" in text
+    assert matplotlib.image.imread(tmp_path / "de_demos.png").std() > 0
+
+    studies = [robustness_study("dmc_walker_stand", WALKER), robustness_study("dmc_finger_spin", FINGER)]
+    studies[1]["results"]["lfs_jitter"] = studies[1]["results"]["lfs_jitter"][:1]
+    rows = rows_of(write_robustness_report(studies, tmp_path, "t3", "cmd", "84 px").read_text())
+    jitter = rows["lfs_jitter"]  # walker 3 runs, finger 1: not pooled
+    assert jitter.startswith("| lfs_jitter | - | - | - |") and jitter.endswith("| 0 |")
+    assert cell(percent([r[0] for r in WALKER["lfs"]] + [r[0] for r in FINGER["lfs"]])) in rows["lfs"]
 
 
 def test_report_command_picks_the_layout_from_the_studies(tmp_path, capsys):
