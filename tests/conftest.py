@@ -5,6 +5,7 @@ from __future__ import annotations
 import atexit
 import os
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 
@@ -17,6 +18,17 @@ os.environ.setdefault("HF_HUB_OFFLINE", "1")
 _HOME = tempfile.mkdtemp(prefix="lfs-lerobot-tests-home-")
 os.environ["HF_LEROBOT_HOME"] = _HOME
 atexit.register(shutil.rmtree, _HOME, ignore_errors=True)
+
+# The network guard (tests/netguard/): this process and every Python process a test starts refuse any
+# connection off this machine and log it; `_no_network_beyond_loopback` fails the test that made it.
+_NETGUARD = Path(__file__).parent / "netguard"
+os.environ["PYTHONPATH"] = os.pathsep.join([str(_NETGUARD), *filter(None, [os.environ.get("PYTHONPATH")])])
+_NETGUARD_LOG = os.path.join(_HOME, "netguard.log")
+os.environ["LFS_NETGUARD_LOG"] = _NETGUARD_LOG
+sys.path.insert(0, str(_NETGUARD))
+import lfs_test_netguard  # noqa: E402
+
+lfs_test_netguard.install()
 
 from support import reacher_plan  # noqa: E402
 
@@ -54,3 +66,31 @@ def tiny_walker_dataset(tmp_path_factory):
     with pytest.MonkeyPatch.context() as patch:
         patch.setenv("HF_LEROBOT_HOME", str(home))  # the oracle's cache
         return collect(plan)
+
+
+class NetworkAttempts:
+    """What the guard refused during the current test; `take()` claims them (a test of the guard)."""
+
+    def __init__(self):
+        self.offset = os.path.getsize(_NETGUARD_LOG) if os.path.exists(_NETGUARD_LOG) else 0
+
+    def take(self) -> list[str]:
+        lines, self.offset = lfs_test_netguard.read_log(_NETGUARD_LOG, self.offset)
+        return lines
+
+
+@pytest.fixture(autouse=True)
+def _no_network_beyond_loopback(request):
+    """Fails any test whose process, or a subprocess of it, tried to reach an address off this machine."""
+    attempts = NetworkAttempts()
+    request.node.network_attempts = attempts
+    yield attempts
+    refused = attempts.take()
+    if refused:
+        pytest.fail("the test tried to reach the network beyond loopback:\n" + "\n".join(refused[:5]),
+                    pytrace=False)
+
+
+@pytest.fixture
+def network_attempts(_no_network_beyond_loopback) -> NetworkAttempts:
+    return _no_network_beyond_loopback

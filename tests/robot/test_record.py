@@ -60,7 +60,8 @@ def test_record_command_line_is_headless_offline_and_unstamped(tmp_path):
 def test_bad_choices_are_explained(tmp_path, capsys):
     assert main(["record", "task=reach", "robot=nope"]) == 2
     assert "Valid robot presets: xarm7, xarm7_sim" in capsys.readouterr().err
-    assert main(["record", "task=reach", "robot=xarm7", "teleop=scripted"]) == 2
+    # the real arm's preset, its LAN address overridden with loopback (the network guard refuses any other)
+    assert main(["record", "task=reach", "robot=xarm7", "teleop=scripted", "--robot.ip=127.0.0.1"]) == 2
     assert "on the real arm use keyboard_ee" in capsys.readouterr().err
     assert main(["record", "task=wave"]) == 2
     assert "task=wave: expected one of reach, pick" in capsys.readouterr().err
