@@ -38,6 +38,24 @@ def policy_threads(envs: int) -> int:
     return max(1, (os.cpu_count() or 1) - envs)
 
 
+def policy_cameras(model_dir: Path) -> list[str]:
+    """The cameras (`observation.images.<name>` -> name) the saved policy reads: its config's
+    `read_keys` for ours (also for checkpoints that listed every camera of their dataset), else every
+    image input of its config."""
+    config = PreTrainedConfig.from_pretrained(model_dir)
+    inputs = config.input_features
+    read = config.read_keys(inputs) if callable(getattr(config, "read_keys", None)) else inputs
+    prefix = "observation.images."
+    return [key[len(prefix):] for key in inputs if key in read and key.startswith(prefix)]
+
+
+def env_for_policy(env: dict[str, Any], model_dir: Path) -> dict[str, Any]:
+    """`env` (a dataset's recorded settings) rendering only the cameras the policy in `model_dir` reads."""
+    if "cameras" not in env:
+        return env
+    return {**env, "cameras": [c for c in env["cameras"] if c in policy_cameras(model_dir)]}
+
+
 class Evaluator:
     """Evaluates saved policies on `episodes` episodes seeded `seed`, `seed + 1`, ...
 

@@ -13,6 +13,13 @@ access copies the dataset's feature schema, which costs several times the frame 
 each episode's metadata row is read from Arrow once (`EpisodeRows`), not three times per sample.
 Datasets with image (not video) columns keep Arrow's reads (their decoded images would not fit).
 
+Only what the policy reads: when the training config is one of ours (it has `read_keys`, e.g. the
+frame-stack policies' camera and, with use_state, observation.state), LeRobot's dataset decodes,
+caches and returns only those observation features: the other cameras' videos are never decoded,
+and the other observation and `next.*` columns are neither collated nor sent from the loader's
+workers. LeRobot has no switch for this; the plugin learns the keys where LeRobot's dataset factory
+asks the policy config for its frame offsets (`resolve_delta_timestamps`).
+
 On in `lerobot train` (`frame_cache=true`, the default); for plain `lerobot-train`, set
 `LFS_FRAME_CACHE=1` (the plugin reads it when LeRobot imports it). Cache files live under
 `$HF_LEROBOT_HOME/lfs/frame_cache/`, named by the video file's sha256, so a changed video is
@@ -29,6 +36,7 @@ from pathlib import Path
 import numpy as np
 import torch
 from lerobot.datasets import dataset_reader
+from lerobot.datasets import factory as dataset_factory
 from lerobot.datasets.dataset_reader import DatasetReader
 from lerobot.datasets.video_utils import FrameTimestampError, decode_video_frames
 
@@ -111,11 +119,12 @@ class _Column:
 class ColumnTable:
     """A loaded hf dataset's columns as in-memory tensors, indexed the way `DatasetReader` indexes
     the hf dataset (`[row]` -> dict of tensors, `[rows]` -> dict of tensor sequences, `[column]`),
-    with the values its torch transform returns; anything else goes to the hf dataset."""
+    with the values its torch transform returns; anything else goes to the hf dataset.
+    `keep(column)` false: the column is left out."""
 
-    def __init__(self, hf_dataset):
+    def __init__(self, hf_dataset, keep=lambda column: True):
         self._source = hf_dataset
-        whole = hf_dataset[:]
+        whole = hf_dataset.select_columns([c for c in hf_dataset.column_names if keep(c)])[:]
         self._columns = {key: torch.stack(list(values)) for key, values in whole.items()}
 
     def __getitem__(self, key: int | list[int] | str):
@@ -155,27 +164,67 @@ class EpisodeRows:
         return getattr(self._source, name)
 
 
+class _MetaView:
+    """A dataset's metadata as its reader sees it: only the cameras in `keep` (the rest delegated)."""
+
+    def __init__(self, meta, keep: set[str]):
+        self._source = meta
+        self.video_keys = [k for k in meta.video_keys if k in keep]
+        self.camera_keys = [k for k in meta.camera_keys if k in keep]
+
+    def __getattr__(self, name: str):
+        return getattr(self._source, name)
+
+
+# The observation features the policy of this process reads (None: all); set where LeRobot's dataset
+# factory asks the policy config for its frame offsets, before the loader's workers fork.
+_read_keys: set[str] | None = None
+# Columns every sample needs, whatever the policy reads (indices, time, task).
+_BOOKKEEPING = {"action", "timestamp", "frame_index", "episode_index", "index", "task_index"}
+_plain_resolve_delta_timestamps = dataset_factory.resolve_delta_timestamps
+
+
+def _read(key: str) -> bool:
+    return _read_keys is None or key in _read_keys or key in _BOOKKEEPING \
+        or not key.startswith(("observation.", "next."))
+
+
+def _resolve_delta_timestamps(cfg, ds_meta):
+    """LeRobot's, limited to the observation features the policy config reads (`read_keys`)."""
+    global _read_keys
+    read_keys = getattr(cfg, "read_keys", None)
+    _read_keys = set(read_keys(ds_meta.features)) if callable(read_keys) else None
+    deltas = _plain_resolve_delta_timestamps(cfg, ds_meta)
+    return None if deltas is None else {k: v for k, v in deltas.items() if _read(k)} or None
+
+
 _plain_get_item = DatasetReader.get_item
 
 
 def _get_item_from_tables(reader: DatasetReader, idx):
-    if reader.hf_dataset is not None and not isinstance(reader.hf_dataset, ColumnTable) \
-            and not reader._meta.image_keys:
-        reader.hf_dataset = ColumnTable(reader.hf_dataset)
     meta = reader._meta
     if meta.episodes is not None and not isinstance(meta.episodes, EpisodeRows):
         meta.episodes = EpisodeRows(meta.episodes)
+    if reader.hf_dataset is not None and not isinstance(reader.hf_dataset, ColumnTable) \
+            and not meta.image_keys:
+        reader.hf_dataset = ColumnTable(reader.hf_dataset, keep=_read)
+        if _read_keys is not None:
+            reader._meta = _MetaView(meta, {k for k in meta.video_keys if _read(k)})
     return _plain_get_item(reader, int(idx) if isinstance(idx, (np.integer, torch.Tensor)) else idx)
 
 
 def enable() -> None:
     """Serve LeRobot's dataset reads (video frames and the other columns) from the caches in this
-    process and its forked workers."""
+    process and its forked workers, limited to what the policy reads."""
     dataset_reader.decode_video_frames = cached_decode_video_frames
+    dataset_factory.resolve_delta_timestamps = _resolve_delta_timestamps
     DatasetReader.get_item = _get_item_from_tables
 
 
 def disable() -> None:
     """LeRobot's own reads again (datasets already read keep their column tables)."""
+    global _read_keys
     dataset_reader.decode_video_frames = decode_video_frames
+    dataset_factory.resolve_delta_timestamps = _plain_resolve_delta_timestamps
     DatasetReader.get_item = _plain_get_item
+    _read_keys = None

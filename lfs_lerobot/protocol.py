@@ -32,7 +32,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from lfs_lerobot.evaluation import Evaluator, parallel_envs
+from lfs_lerobot.evaluation import Evaluator, env_for_policy, parallel_envs
 from lfs_lerobot.provenance import checkpoint_sha256, provenance, test_domain, trained_on
 
 # Seed of the first evaluation episode: LeRobot's default seed, and past every collection seed.
@@ -145,7 +145,8 @@ def evaluate_checkpoints(run_dir: Path, env: dict[str, Any], episodes: int, seed
                 continue
             out = run_dir / folder / f"step_{step:06d}"
             if not (out / "eval_info.json").is_file():  # a re-run after an interruption skips finished ones
-                evaluator = evaluator or Evaluator(env, episodes, seed, device=device)
+                # the policy's camera(s) only: the other cameras' frames would be rendered and dropped
+                evaluator = evaluator or Evaluator(env_for_policy(env, model), episodes, seed, device=device)
                 evaluator.evaluate(model, out)
             results.append({**_result(out / "eval_info.json", step, steps_per_epoch),
                             "checkpoint_sha256": checkpoint_sha256(model)})

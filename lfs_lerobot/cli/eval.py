@@ -14,6 +14,7 @@ from safetensors import safe_open
 
 from lfs_lerobot.cli.args import Command, Value, as_int, flag_value
 from lfs_lerobot.cli.resolve import resolve_dataset
+from lfs_lerobot.evaluation import env_for_policy
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.optional import require_all, robot_packages
 from lfs_lerobot.presets import PresetError
@@ -169,7 +170,7 @@ def lerobot_eval_args(values: dict[str, str]) -> list[str]:
                           f"renders {', '.join(rendered) or 'no camera'}: evaluate it on the dataset it was "
                           "trained on (leave dataset= out), or on one recorded with those cameras.")
     args = [f"--policy.path={model_dir}"]
-    args += [f"--env.{k}={flag_value(v)}" for k, v in env.items() if v is not None]
+    args += [f"--env.{k}={flag_value(v)}" for k, v in env_for_policy(env, model_dir).items() if v is not None]
     args += lerobot_eval_flags(episodes, batch_size, as_int(values, "seed", FIRST_EVAL_SEED))
     args.append(f"--output_dir={output_dir}")
     if "device" in values:

@@ -7,6 +7,7 @@ from typing import ClassVar
 
 from lerobot.configs import NormalizationMode, PreTrainedConfig
 from lerobot.optim import AdamConfig
+from lerobot.utils.constants import OBS_STATE
 
 from lfs_lerobot.policies.frame_stack.frames import frame_side
 
@@ -74,20 +75,29 @@ class FrameStackConfig(PreTrainedConfig):
     def get_scheduler_preset(self) -> None:
         return None
 
-    @property
-    def camera_key(self) -> str:
-        keys = list(self.image_features)
-        if not keys:
+    def resolve_camera(self, image_keys: list[str]) -> str:
+        """The camera this policy reads among `image_keys` (observation.images.<name>, in feature order)."""
+        if not image_keys:
             raise ValueError("These policies need at least one image feature (observation.images.<camera>).")
         if self.image_key is None:
-            return keys[0]
+            return image_keys[0]
         key = self.image_key
         if not key.startswith("observation."):
             key = f"observation.images.{key}"
-        if key not in keys:
-            available = ", ".join(keys)
+        if key not in image_keys:
+            available = ", ".join(image_keys)
             raise ValueError(f"image_key '{self.image_key}' is not an input image; available: {available}.")
         return key
+
+    def read_keys(self, features: dict) -> set[str]:
+        """The observation features this policy consumes among a dataset's or an env's `features`
+        (LeRobot's feature dicts, in their order): its camera, and observation.state with use_state."""
+        cameras = [k for k in features if k.startswith("observation.images.")]
+        return {self.resolve_camera(cameras)} | ({OBS_STATE} if self.use_state else set())
+
+    @property
+    def camera_key(self) -> str:
+        return self.resolve_camera(list(self.image_features))
 
     @property
     def frame_side(self) -> int:
@@ -95,6 +105,9 @@ class FrameStackConfig(PreTrainedConfig):
         return frame_side(self.image_features[self.camera_key].shape, self.image_size)
 
     def validate_features(self) -> None:
-        _ = self.camera_key
         if self.use_state and self.robot_state_feature is None:
             raise ValueError("use_state=true needs an observation.state feature in the dataset.")
+        # Only what the policy reads stays an input: the other cameras and states are neither normalized
+        # by its processor nor listed in its config.json, so evaluation renders its camera alone.
+        keep = self.read_keys(self.input_features)
+        self.input_features = {k: f for k, f in self.input_features.items() if k in keep}
