@@ -22,7 +22,7 @@ def script_path(name: str) -> str:
 
 def run_script(name: str, args: list[str], env: dict[str, str] | None = None) -> int:
     """Run LeRobot's `name` script; `env`: extra environment variables, shown with the command."""
-    shown = " ".join(f"{k}={v}" for k, v in (env or {}).items())
+    shown = " ".join(f"{k}={shlex.quote(v)}" for k, v in (env or {}).items())
     print(f"Equivalent LeRobot command:\n  {(shown + ' ') if shown else ''}{shlex.join([name, *args])}\n",
           flush=True)
     process = subprocess.Popen([script_path(name), *args], env={**os.environ, **env} if env else None)

@@ -16,10 +16,15 @@ REGISTERING_MODULES = (
 
 def register_all() -> None:
     """Import every registering module; cheap (no simulator or torch model is built). With
-    LFS_FRAME_CACHE=1, LeRobot's dataset reads video frames through lfs_lerobot.frame_cache."""
+    LFS_FRAME_CACHE=1, LeRobot's dataset reads video frames through lfs_lerobot.frame_cache; with
+    LFS_TRAIN_LOSS=<file>, a running lerobot-train records every step's loss there (train_loss.py)."""
     for name in REGISTERING_MODULES:
         importlib.import_module(name)
     if os.environ.get("LFS_FRAME_CACHE") == "1":
         from lfs_lerobot import frame_cache
 
         frame_cache.enable()
+    if os.environ.get("LFS_TRAIN_LOSS"):
+        from lfs_lerobot import train_loss
+
+        train_loss.enable(os.environ["LFS_TRAIN_LOSS"])

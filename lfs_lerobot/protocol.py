@@ -12,7 +12,8 @@ average performance over the 3 best epochs" (Hansen et al. 2023, Sec. 4.1). Here
   with the envs stepped across the cores (lfs_lerobot/evaluation.py);
 - the metric: the mean of the TOP_K best evaluations of `metric` (return for DMControl, success rate
   for Adroit and the xArm; also return / `max_return`), written to `<run>/protocol.json`, with each
-  checkpoint's sha256 and a `provenance` block (the seeds, the dataset's fingerprint, the versions:
+  checkpoint's sha256, its `train_loss` (lerobot-train's loss, mean over the steps since the previous
+  checkpoint: train_loss.py) and a `provenance` block (the seeds, the dataset's fingerprint, the versions:
   provenance.py).
 
 `protocol=final` keeps the seeds and the metric but evaluates the last checkpoint only.
@@ -32,8 +33,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from lfs_lerobot import train_loss
 from lfs_lerobot.evaluation import Evaluator, env_for_policy, parallel_envs
-from lfs_lerobot.provenance import checkpoint_sha256, provenance, test_domain, trained_on
+from lfs_lerobot.provenance import checkpoint_sha256, provenance, test_domain, trained_on, trained_precision
 
 # Seed of the first evaluation episode: LeRobot's default seed, and past every collection seed.
 FIRST_EVAL_SEED = 1000
@@ -138,9 +140,12 @@ def evaluate_checkpoints(run_dir: Path, env: dict[str, Any], episodes: int, seed
     in `env`; each evaluation's eval_info.json goes to `<run>/<folder>/step_<step>/`."""
     results = []
     evaluator: Evaluator | None = None  # made at the first checkpoint not yet evaluated
+    losses = train_loss.read(run_dir)
+    previous = 0
     try:
         for model in checkpoints(run_dir):
             step = int(model.parent.name)
+            since, previous = previous, step
             if steps is not None and step not in steps:
                 continue
             out = run_dir / folder / f"step_{step:06d}"
@@ -148,8 +153,12 @@ def evaluate_checkpoints(run_dir: Path, env: dict[str, Any], episodes: int, seed
                 # the policy's camera(s) only: the other cameras' frames would be rendered and dropped
                 evaluator = evaluator or Evaluator(env_for_policy(env, model), episodes, seed, device=device)
                 evaluator.evaluate(model, out)
-            results.append({**_result(out / "eval_info.json", step, steps_per_epoch),
-                            "checkpoint_sha256": checkpoint_sha256(model)})
+            result = {**_result(out / "eval_info.json", step, steps_per_epoch),
+                      "checkpoint_sha256": checkpoint_sha256(model)}
+            loss = train_loss.mean_between(losses, since, step)
+            if loss is not None:  # lerobot-train's loss, mean over the steps since the last checkpoint
+                result["train_loss"] = loss
+            results.append(result)
     finally:
         if evaluator is not None:
             evaluator.close()
@@ -197,8 +206,9 @@ def run_protocol(run_dir: Path, env: dict[str, Any], plan: Schedule, config: Pro
                                    device)
     summary = summarize(results, config.metric, config.max_return)
     seeds = list(range(FIRST_EVAL_SEED, FIRST_EVAL_SEED + config.eval_episodes))
-    summary["provenance"] = provenance(seeds, dataset_root=trained_on(checkpoints(run_dir)[-1]),
-                                       domain=test_domain(env))
+    last = checkpoints(run_dir)[-1]
+    summary["provenance"] = {**provenance(seeds, dataset_root=trained_on(last), domain=test_domain(env)),
+                             "precision": trained_precision(last)}
     (run_dir / "protocol.json").write_text(json.dumps(summary, indent=2))
     print("\n" + report(summary) + f"\n(written to {run_dir / 'protocol.json'})")
     return summary

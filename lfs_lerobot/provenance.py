@@ -45,6 +45,12 @@ def trained_on(model_dir: Path) -> Path | None:
     return Path(root) if root and Path(root, "meta", "info.json").is_file() else None
 
 
+def trained_precision(model_dir: Path) -> str:
+    """"bf16" when the checkpoint was trained with LeRobot's mixed precision (use_amp), else "fp32"."""
+    config = Path(model_dir) / "config.json"
+    return "bf16" if config.is_file() and json.loads(config.read_text()).get("use_amp") else "fp32"
+
+
 def dataset_record(root: Path | None) -> dict[str, Any]:
     if root is None:
         return {"dataset_root": None, "dataset_fingerprint": None}

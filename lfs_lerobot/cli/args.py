@@ -272,6 +272,18 @@ def as_bool(values: dict[str, str], key: str, default: bool) -> bool:
     return value in ("true", "1", "yes")
 
 
+PRECISIONS = {"fp32": False, "bf16": True}  # precision= -> LeRobot's use_amp (bf16 autocast on CPU)
+
+
+def as_precision(values: dict[str, str], key: str, default: bool | None = None) -> bool | None:
+    """`precision=fp32|bf16` as the policy's `use_amp`."""
+    if key not in values:
+        return default
+    if values[key] not in PRECISIONS:
+        raise PresetError(f"{key}={values[key]}: valid precisions are {', '.join(PRECISIONS)}.")
+    return PRECISIONS[values[key]]
+
+
 def flag_value(value) -> str:
     """A Python value as draccus parses it from the command line."""
     if isinstance(value, bool):

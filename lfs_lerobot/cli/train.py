@@ -18,8 +18,8 @@ from typing import Any
 
 from lerobot.configs import PreTrainedConfig
 
-from lfs_lerobot import protocol
-from lfs_lerobot.cli.args import Command, as_bool, as_float, as_int, flag_value
+from lfs_lerobot import protocol, train_loss
+from lfs_lerobot.cli.args import Command, as_bool, as_float, as_int, as_precision, flag_value
 from lfs_lerobot.cli.resolve import DatasetRef, resolve_dataset
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.plugin import register_all
@@ -49,6 +49,8 @@ COMMAND = Command(
         "lr": "learning rate",
         "camera": "camera to train on (default: the dataset's first)",
         "device": "cpu, cuda or mps (default: LeRobot's choice)",
+        "precision": "fp32 (default) or bf16: LeRobot's mixed precision (--policy.use_amp=true; bf16 "
+                     "autocast on a CPU with bf16 support); recorded in protocol.json's provenance",
         "protocol": "paper (evaluate every eval_every_epochs, top-3 mean) or final (once, at the end)",
         "eval_every_epochs": "epochs between evaluations, with protocol=paper",
         "eval_episodes": "episodes per evaluation",
@@ -91,7 +93,8 @@ COMMAND_LINE = "command line"
 # (docs/results/speed.md); the tests' short runs stay uncompiled.
 COMPILE_MIN_STEPS = 1000
 # key=value -> policy field (--policy.<field>)
-POLICY_KEYS = {"lr": ("lr", as_float), "camera": ("image_key", None), "device": ("device", None)}
+POLICY_KEYS = {"lr": ("lr", as_float), "camera": ("image_key", None), "device": ("device", None),
+               "precision": ("use_amp", as_precision)}
 TRAINING_KEYS = ("batch_size", "num_workers", "seed")
 PROTOCOL_KEYS = ("protocol", "epochs", "eval_every_epochs", "eval_episodes")
 # A dataset preset's `eval:` section -> ProtocolConfig fields.
@@ -380,7 +383,9 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
         check_output_dir(Path(values["output_dir"]).expanduser(), resume)
     plan = TrainPlan(values)
     check_output_dir(plan.output_dir, resume)
-    env = {"LFS_FRAME_CACHE": "1"} if plan.frame_cache else None
+    # every step's loss recorded beside the run (train_loss.py); the frame cache serves the reads
+    env = {"LFS_FRAME_CACHE": "1"} if plan.frame_cache else {}
+    env[train_loss.ENV] = str((plan.output_dir / train_loss.FILE_NAME).resolve())
     args = resume_args(plan) if resume else plan.lerobot_train_args()
     if args is None:
         print(f"The run in {plan.output_dir} finished training; evaluating its checkpoints.", flush=True)

@@ -22,9 +22,10 @@ def test_train_then_eval_round_trip(tmp_path, tiny_reacher_dataset, capsys):
     code = main(["train", *args])
     assert code == 0
     printed = capsys.readouterr().out
-    line = next(x for x in printed.splitlines() if x.strip().startswith("LFS_FRAME_CACHE=1 lerobot-train "))
-    # Copied into a shell, it is the same command, with the frame cache's variable in its environment.
-    assert shlex.split(line) == ["LFS_FRAME_CACHE=1", "lerobot-train", *expected]
+    line = next(x for x in printed.splitlines() if x.strip().startswith("LFS_FRAME_CACHE=1 LFS_TRAIN_LOSS="))
+    # Copied into a shell, it is the same command, with the frame cache's and the loss record's variables.
+    loss_file = (run_dir / "train_loss.jsonl").resolve()
+    assert shlex.split(line) == ["LFS_FRAME_CACHE=1", f"LFS_TRAIN_LOSS={loss_file}", "lerobot-train", *expected]
     assert f"--output_dir={run_dir}" in expected
     model = run_dir / "checkpoints" / "last" / "pretrained_model"
     config = json.loads((model / "config.json").read_text())
