@@ -32,6 +32,7 @@ BAD = {
     "reset_time_s": ["-1", "soon"],
     "keep_only_successful": ["maybe", "2"], "random_weights": ["perhaps"], "serve": ["sometimes"],
     "push": ["later"], "explain": ["verbose"], "frame_cache": ["on-disk"], "resume": ["later"],
+    "precision": ["fp16", "BF16", "double"],
     "device": ["tpu", "gpu", "cuda:x"], "protocol": ["best"], "task": ["push"], "teleop": ["joystick"],
     "root": [A_FILE], "output_dir": [A_FILE], "encoder_weights": [MISSING],
     "oracle_path": [MISSING, A_FOLDER],
