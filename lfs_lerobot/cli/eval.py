@@ -5,6 +5,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import draccus
@@ -16,12 +17,13 @@ from lfs_lerobot.cli.args import Command, Value, as_int, flag_value
 from lfs_lerobot.cli.resolve import resolve_dataset
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.optional import require_all, robot_packages
-from lfs_lerobot.presets import PresetError
+from lfs_lerobot.presets import PresetError, UserError
 from lfs_lerobot.protocol import FIRST_EVAL_SEED, ProtocolConfig, lerobot_eval_flags
 from lfs_lerobot.provenance import eval_seeds_of, provenance, test_domain
 from lfs_lerobot.robot.evaluate import (
     PolicyAgent,
     ScriptedAgent,
+    Trial,
     format_table,
     run_trials,
     summarize,
@@ -205,19 +207,45 @@ def run_on_robot(values: dict[str, str]) -> int:
     default_dir = Path("runs/scripted") if scripted else run_folder(model_dir)
     name = f"robot_eval_{values['robot']}_{values['task']}.json"
     output = Path(values.get("output_dir", default_dir)) / name
+    length = getattr(config, "episode_length", None) or as_int(values, "episode_length", 50)
+    record = provenance(None, model_dir)
+    results: list[Trial] = []
+
+    def report(stopped: str | None = None) -> dict:
+        seeds = [r.seed for r in results] if all(r.seed is not None for r in results) else None  # twin only
+        info = {"robot": values["robot"], "task": config.task, "policy": values["policy"],
+                "episode_length": length, "trials_planned": trials,
+                "provenance": {**record, "eval_seeds": seeds}}
+        if stopped:
+            info["stopped"] = stopped
+        return summarize(results, info)
+
+    def keep(trial: Trial) -> None:  # the file holds every finished trial, whatever stops the next one
+        results.append(trial)
+        write_report(report(), output)
+
     robot = make_robot_from_config(config)
-    robot.connect()
+    stopped: BaseException | None = None
     try:
+        robot.connect()
         agent = ScriptedAgent(robot) if scripted else PolicyAgent(model_dir, config.task, config.camera_name,
                                                                   values.get("device"))
-        length = getattr(config, "episode_length", None) or as_int(values, "episode_length", 50)
-        results = run_trials(robot, agent, trials, length, seed=as_int(values, "seed", FIRST_EVAL_SEED))
+        run_trials(robot, agent, trials, length, seed=as_int(values, "seed", FIRST_EVAL_SEED), on_trial=keep)
+    except (KeyboardInterrupt, UserError) as error:  # a fault or Ctrl-C has stopped the arm already
+        stopped = error
     finally:
         robot.disconnect()
-    seeds = [r.seed for r in results] if all(r.seed is not None for r in results) else None  # twin only
-    report = summarize(results, {"robot": values["robot"], "task": config.task, "policy": values["policy"],
-                                 "episode_length": length, "provenance": provenance(seeds, model_dir)})
-    print("\n" + format_table(report) + f"\n\nResults: {write_report(report, output)}")
+    if results:
+        why = None if stopped is None else "interrupted (Ctrl-C)" if isinstance(stopped, KeyboardInterrupt) \
+            else str(stopped)
+        done = "" if stopped is None else f" (the {len(results)} trials finished before it stopped)"
+        print("\n" + format_table(report(why)) + f"\n\nResults{done}: {write_report(report(why), output)}")
+    if isinstance(stopped, KeyboardInterrupt):
+        print(f"Interrupted: the arm was stopped; {len(results)} of {trials} trials finished.",
+              file=sys.stderr)
+        return 130
+    if stopped is not None:
+        raise stopped  # main prints its one line
     return 0
 
 

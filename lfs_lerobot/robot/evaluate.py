@@ -130,10 +130,16 @@ def run_trials(
     episode_length: int,
     *,
     seed: int = FIRST_EVAL_SEED,
-    prompt: Callable[[str], str] = input,
+    prompt: Callable[[str], str] | None = None,
     realtime: bool | None = None,
+    on_trial: Callable[[Trial], None] | None = None,
 ) -> list[Trial]:
-    """`trials` episodes of `episode_length` commands; the twin (has `reset_episode`) resets itself."""
+    """`trials` episodes of `episode_length` commands; the twin (has `reset_episode`) resets itself.
+
+    `prompt`: the operator's input (default `input`); `on_trial`: called with each finished trial, so
+    a caller keeps the trials finished before a Ctrl-C or a fault. On the real arm each command is
+    paced to `1 / fps` (`time.perf_counter` and `time.sleep`)."""
+    prompt = prompt or input  # looked up now, not at import: a test's scripted operator replaces it
     twin = hasattr(robot, "reset_episode")
     realtime = not twin if realtime is None else realtime
     period = 1.0 / robot.config.fps
@@ -166,6 +172,8 @@ def run_trials(
             f"({results[-1].judged_by})",
             flush=True,
         )
+        if on_trial is not None:
+            on_trial(results[-1])
     return results
 
 

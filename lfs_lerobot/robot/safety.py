@@ -15,9 +15,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from lfs_lerobot.presets import UserError
 
-class SafetyError(RuntimeError):
-    """A command or robot state that must stop the arm."""
+
+class SafetyError(UserError, RuntimeError):
+    """A command or robot state that must stop the arm (the `lerobot` command prints it alone)."""
 
 
 @dataclass(frozen=True)

@@ -2,8 +2,9 @@
 
 Every SDK call goes through `_call`, which checks its return code and then the controller's
 error and warning codes: an error code or a failed call stops the arm (`emergency_stop`) and raises
-`XarmFault`; a warning is logged once. Any other failure inside a command, and Ctrl-C, also stop the
-arm before the exception propagates; `disconnect` stops it too. Commands go through the shared
+`XarmFault`; so does a lost connection (the SDK's calls fail with `connected` false, or raise an
+OSError); a warning is logged once. Any other failure inside a command or the move home, and Ctrl-C,
+also stop the arm before the exception propagates; `disconnect` stops it too. Commands go through the shared
 safety layer (`safety.py`). The SDK speaks mm and degrees; everything here is metres.
 """
 
@@ -16,6 +17,7 @@ from typing import Any
 import numpy as np
 from lerobot.cameras.utils import make_cameras_from_configs
 
+from lfs_lerobot.presets import UserError
 from lfs_lerobot.robot.base import XarmRobotBase
 from lfs_lerobot.robot.configuration_xarm import XarmConfig
 from lfs_lerobot.robot.features import (
@@ -34,8 +36,9 @@ MISSING_SDK = (
 )
 
 
-class XarmFault(RuntimeError):  # noqa: N818  (the arm's own word: a fault the controller reports)
-    """The arm reported an error (or an SDK call failed); the arm has been stopped."""
+class XarmFault(UserError, RuntimeError):  # noqa: N818  (the arm's own word: a fault the controller reports)
+    """The arm reported an error, an SDK call failed or the connection was lost; the arm has been told to
+    stop. The `lerobot` command prints the message alone (exit code 2)."""
 
 
 def make_xarm_api(ip: str):
@@ -81,9 +84,14 @@ class Xarm(XarmRobotBase):
     # ------------------------------------------------------------------ SDK calls and faults
 
     def _call(self, name: str, *args, **kwargs) -> Any:
-        result = getattr(self.arm, name)(*args, **kwargs)
+        try:
+            result = getattr(self.arm, name)(*args, **kwargs)
+        except OSError as error:  # the socket under the SDK broke
+            self._lost(f"{name} raised {type(error).__name__}: {error}")
         code, value = (result[0], result[1]) if isinstance(result, tuple | list) else (result, None)
         if code != 0:
+            if not self.is_connected:
+                self._lost(f"{name} returned code {code}")
             self._fault(f"xArm SDK call {name} failed with code {code}")
         self._check_codes(name)
         return value
@@ -103,6 +111,14 @@ class Xarm(XarmRobotBase):
         raise XarmFault(
             f"Stopped the arm: {what}. Look the code up in UFACTORY's error-code table (xArm "
             "Studio shows it too), remove the cause, then reconnect; connect() clears the error."
+        )
+
+    def _lost(self, what: str) -> None:
+        self.stop()
+        raise XarmFault(
+            f"Lost the connection to the xArm at {self.config.ip} ({what}); a stop was sent, but it may "
+            "not have arrived: check the arm, the cable and that the controller is on, then run the "
+            "command again."
         )
 
     def stop(self) -> None:
@@ -142,7 +158,9 @@ class Xarm(XarmRobotBase):
         for camera in self.cameras.values():
             camera.connect()
 
+    @_stops_on_failure
     def configure(self) -> None:
+        """Clear the mode, move home (slow, blocking) and set the gripper as the task starts."""
         cfg = self.config
         self._call("motion_enable", enable=True)
         self._call("set_mode", 0)  # position mode for the slow, blocking move home
@@ -233,5 +251,7 @@ class Xarm(XarmRobotBase):
                 self.arm = None
 
     def _require_connected(self) -> None:
-        if not self.is_connected:
+        if self.arm is None:
             raise ConnectionError("The xarm robot is not connected; call connect() first.")
+        if not self.is_connected:
+            self._lost("the SDK reports it disconnected")

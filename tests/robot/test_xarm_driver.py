@@ -1,8 +1,8 @@
 """The real-arm driver against a fake XArmAPI at the SDK boundary (nothing above it is faked).
 
-The fake records every call; each recorded call is also bound against the real SDK's signatures,
-so the driver calls XArmAPI the way the SDK accepts. The camera is a frame source (LeRobot's OpenCV
-camera cannot open a file at a fixed size)."""
+The fake (fake_xarm.py) records every call; each recorded call is also bound against the real SDK's
+signatures, so the driver calls XArmAPI the way the SDK accepts. The camera is a frame source
+(LeRobot's OpenCV camera cannot open a file at a fixed size)."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import inspect
 
 import numpy as np
 import pytest
+from fake_xarm import STOP, FakeXArmAPI, FrameSource
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 from safety_strategies import ROBOT_EXAMPLES, assert_safe_command, command_sequences, fuzz, positions_near
@@ -18,75 +19,6 @@ import lfs_lerobot.robot.xarm as xarm_module
 from lfs_lerobot.robot.configuration_xarm import XarmConfig
 from lfs_lerobot.robot.safety import SafetyError, allowed_box
 from lfs_lerobot.robot.xarm import Xarm, XarmFault
-
-STOP = "emergency_stop"
-
-
-class FakeXArmAPI:
-    """Records calls; `codes` makes a call return an error code, `errors` sets error_code after a call,
-    `raises` makes a call raise."""
-
-    def __init__(self, ip: str):
-        self.ip, self.connected = ip, True
-        self.calls: list[tuple[str, tuple, dict]] = []
-        self.error_code, self.warn_code, self.state = 0, 0, 0
-        self.codes: dict[str, int] = {}
-        self.errors: dict[str, int] = {}
-        self.raises: dict[str, BaseException] = {}
-        self.pose = [400.0, 0.0, 250.0, 180.0, 0.0, 0.0]
-        self.gripper = 850.0
-
-    def _record(self, name, args, kwargs, value=None):
-        self.calls.append((name, args, kwargs))
-        if name in self.raises:
-            raise self.raises.pop(name)
-        if name in self.errors:
-            self.error_code = self.errors.pop(name)
-        code = self.codes.pop(name, 0)
-        return code if value is None else (code, value)
-
-    def __getattr__(self, name):  # every SDK method the driver uses
-        if name.startswith("_") or name in ("get_position", "get_gripper_position"):
-            raise AttributeError(name)
-
-        def method(*args, **kwargs):
-            if name == "set_position" and len(args) >= 3:
-                self.pose[:3] = args[:3]
-            if name == "set_gripper_position":
-                self.gripper = args[0]
-            if name == "clean_error":
-                self.error_code = 0
-            if name == "clean_warn":
-                self.warn_code = 0
-            if name in ("set_state", STOP):
-                self.state = args[0] if args else 4
-            if name == "disconnect":
-                self.connected = False
-            return self._record(name, args, kwargs)
-
-        return method
-
-    def get_position(self, *args, **kwargs):
-        return self._record("get_position", args, kwargs, list(self.pose))
-
-    def get_gripper_position(self, *args, **kwargs):
-        return self._record("get_gripper_position", args, kwargs, self.gripper)
-
-    def names(self) -> list[str]:
-        return [c[0] for c in self.calls]
-
-
-class FrameSource:
-    is_connected = False
-
-    def connect(self, warmup: bool = True):
-        self.is_connected = True
-
-    def async_read(self, timeout_ms: float = 200):
-        return np.full((480, 640, 3), 127, np.uint8)
-
-    def disconnect(self):
-        self.is_connected = False
 
 
 @pytest.fixture
