@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import os
 from collections import defaultdict
 from pathlib import Path
@@ -102,3 +103,21 @@ def assert_versions(versions: dict) -> None:
     assert versions["lerobot"] == lerobot.__version__
     assert versions["dm_control"] == version("dm-control") and Path(dm_control.__file__).is_file()
     assert versions["lfs_lerobot"] == version("lerobot_policy_lfs")
+
+
+def snapshot(folder: Path) -> dict[str, str]:
+    """Every file under `folder` -> its sha256 (what a failed command must leave as it was)."""
+    return {p.relative_to(folder).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def fails(capsys, *argv: str) -> str:
+    """The one line a user sees for `lerobot <argv>`, which must exit 2 without a traceback."""
+    from lfs_lerobot.cli import main  # deferred: conftest imports this module before the CLI is needed
+
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert code == 2, (out[-2000:], err[-2000:])
+    assert len(lines) == 1 and lines[0].startswith("error: ") and "Traceback" not in err, err
+    return lines[0]

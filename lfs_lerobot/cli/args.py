@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import re
+import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -79,16 +81,46 @@ def folder_path() -> Value:
     return Value("a folder path (it may not exist yet)", check)
 
 
+def unwritable(path: Path) -> str | None:
+    """Why no folder can be made at `path`, or nothing written in it; None when both can. Tried, not
+    read from permission bits (root ignores those; /proc and read-only mounts do not): a folder is made
+    and removed again in the nearest folder that exists."""
+    path = path.expanduser().absolute()
+    existing = next(p for p in (path, *path.parents) if os.path.lexists(p))
+    if not existing.is_dir():
+        return f"{existing} is not a folder, so no folder can be made in it"
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".lerobot-write-check-", dir=existing))
+    except OSError as error:
+        return f"nothing can be written in {existing} ({error.strerror or error})"
+    return None
+
+
+def writable_folder() -> Value:
+    """A folder the command writes: one that exists or can be made, and can be written in."""
+    def check(text: str) -> None:
+        folder_path().check(text)
+        problem = unwritable(Path(text))
+        if problem:
+            raise ValueError(problem)
+    return Value("a folder you can create and write in (it may not exist yet)", check)
+
+
 def new_file(suffix: str) -> Value:
     def check(text: str) -> None:
         path = Path(text).expanduser()
         if path.suffix != suffix:
             raise ValueError(f"the file name must end in {suffix}")
-        if not path.resolve().parent.is_dir():
-            raise ValueError(f"its folder {path.resolve().parent} does not exist")
+        folder = path.resolve().parent
+        if not folder.is_dir():
+            raise ValueError(f"{folder} is not a folder" if os.path.lexists(folder) else
+                             f"its folder {folder} does not exist")
         if path.is_dir():
             raise ValueError("a folder is there, not a file")
-    return Value(f"a {suffix} file path in an existing folder", check)
+        problem = unwritable(folder)
+        if problem:
+            raise ValueError(problem)
+    return Value(f"a {suffix} file path in an existing folder you can write in", check)
 
 
 def _repo_id(text: str) -> None:
@@ -146,6 +178,9 @@ def _background_dir(text: str) -> None:
 BOOLEAN = Value("true or false", _boolean)
 DISTRACTION = Value("a test domain: none, color_hard or video", _distraction)
 DEVICE = Value(f"{', '.join(DEVICES)} or cuda:N", _device)
+# Where a command writes (output_dir=, and root= of the commands that make a dataset there); a root=
+# that is only read needs a dataset there, which resolve_dataset checks.
+WRITABLE_FOLDER = writable_folder()
 IMAGE_SIZE = integer(MIN_IMAGE_SIZE, MAX_IMAGE_SIZE, " (pixels; LeRobot's video encoder needs at least 25)")
 # What each key accepts, the same in every subcommand unless the command says otherwise (Command.values).
 VALUES: dict[str, Value] = {
@@ -159,7 +194,7 @@ VALUES: dict[str, Value] = {
     "keep_only_successful": BOOLEAN, "random_weights": BOOLEAN, "serve": BOOLEAN, "push": BOOLEAN,
     "explain": BOOLEAN, "frame_cache": BOOLEAN, "resume": BOOLEAN,
     "device": DEVICE, "protocol": one_of("paper", "final"), "task": one_of("reach", "pick"),
-    "root": folder_path(), "output_dir": folder_path(), "encoder_weights": existing(),
+    "root": folder_path(), "output_dir": WRITABLE_FOLDER, "encoder_weights": existing(),
     "oracle_path": existing("file"), "save": new_file(".rrd"), "viz": new_file(".rrd"),
     "repo_id": Value("a Hub id owner/name", _repo_id),
     "camera": Value("a camera name", _name),

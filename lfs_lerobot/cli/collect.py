@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from lfs_lerobot.cli.args import Command, as_bool, as_float, as_int
+from lfs_lerobot.cli.args import WRITABLE_FOLDER, Command, as_bool, as_float, as_int
 from lfs_lerobot.cli.resolve import default_root, env_settings
 from lfs_lerobot.presets import PresetError, load_preset
 
@@ -29,6 +29,7 @@ COMMAND = Command(
                        "hand_dapg's <task>-v0.pickle; checked against its pinned sha256)",
     },
     required=("dataset",),
+    values={"root": WRITABLE_FOLDER},  # the dataset is made there
 )
 
 

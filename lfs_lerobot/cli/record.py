@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from lfs_lerobot import dataset_meta
-from lfs_lerobot.cli.args import Command, as_bool, as_int, one_of
+from lfs_lerobot.cli.args import WRITABLE_FOLDER, Command, as_bool, as_int, one_of
 from lfs_lerobot.cli.resolve import default_root, env_settings
 from lfs_lerobot.dataset_meta import recorded_episodes
 from lfs_lerobot.lerobot_scripts import run_script
@@ -43,7 +43,7 @@ COMMAND = Command(
     },
     required=("task",),
     passthrough="lerobot-record",
-    values={"teleop": one_of(*TELEOPS)},
+    values={"teleop": one_of(*TELEOPS), "root": WRITABLE_FOLDER},  # the dataset is recorded there
 )
 
 

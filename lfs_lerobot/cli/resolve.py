@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from lfs_lerobot.cli.args import unwritable
 from lfs_lerobot.dataset_meta import METADATA_FILE, read_metadata
 from lfs_lerobot.envs.render_quality import RENDER_QUALITIES
 from lfs_lerobot.paths import dataset_dir
@@ -74,6 +75,10 @@ def resolve_dataset(values: dict[str, str]) -> DatasetRef:
     load_preset("dataset", name)  # unknown presets fail here, listing the valid ones
     root = Path(values["root"]) if "root" in values else default_root(name, values)
     metadata = read_metadata(root)
+    problem = unwritable(root) if metadata is None and "root" in values and not root.exists() else None
+    if problem:  # collecting there would fail too
+        raise PresetError(f"root={values['root']}: no dataset there, and {problem}; pass root=<the dataset's "
+                          "folder>.")
     if metadata is None:
         where = f"root={values['root']}: not a dataset of preset '{name}'" if "root" in values else \
             f"No dataset for preset '{name}' at {root}"

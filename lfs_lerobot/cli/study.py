@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from lfs_lerobot.cli import collect, record, train
-from lfs_lerobot.cli.args import Command
+from lfs_lerobot.cli.args import WRITABLE_FOLDER, Command
 from lfs_lerobot.cli.resolve import ENV_OVERRIDES, default_root, resolve_dataset
 from lfs_lerobot.presets import PresetError, load_preset
 from lfs_lerobot.protocol import FIRST_EVAL_SEED, TOP_K, ProtocolConfig, evaluate_in_domain
@@ -44,6 +44,7 @@ COMMAND = Command(
         "device": "cpu, cuda or mps",
     },
     required=("study",),
+    values={"root": WRITABLE_FOLDER},  # its datasets are collected there (and beside it, per demo count)
 )
 
 

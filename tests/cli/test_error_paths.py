@@ -14,31 +14,15 @@ import pytest
 from lerobot.configs.types import FeatureType, PolicyFeature
 from lerobot.datasets import LeRobotDataset
 from lerobot.policies.factory import get_policy_class, make_policy_config
-from support import reacher_plan
+from support import fails, reacher_plan, snapshot
 
 import lerobot_policy_lfs  # noqa: F401  (registers our policy types)
-from lfs_lerobot.cli import main
 from lfs_lerobot.collect import _prepare_staging, _staging_dir
 from lfs_lerobot.envs.configuration_envs import LfsAdroitEnvConfig, LfsDmcEnvConfig
 from lfs_lerobot.optional import MissingPackageError, require_all, robot_packages
 from lfs_lerobot.oracles.cache import cache_path
 from lfs_lerobot.presets import load_preset
 from lfs_lerobot.robot.robot_preset import robot_fields
-
-
-def snapshot(folder: Path) -> dict[str, str]:
-    return {p.relative_to(folder).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(folder.rglob("*")) if p.is_file()}
-
-
-def fails(capsys, *argv: str) -> str:
-    """The one line a user sees for `lerobot <argv>`, which must exit 2 without a traceback."""
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    lines = err.strip().splitlines()
-    assert code == 2, (out[-2000:], err[-2000:])
-    assert len(lines) == 1 and lines[0].startswith("error: ") and "Traceback" not in err, err
-    return lines[0]
 
 
 @pytest.fixture
