@@ -3,6 +3,7 @@ and reproduced by training from scratch (`source: train`)."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 
 import pytest
@@ -12,6 +13,7 @@ from lfs_lerobot.analysis.export_sac import export
 from lfs_lerobot.hashing import sha256_file
 from lfs_lerobot.oracles import shipped
 from lfs_lerobot.oracles.factory import make_oracle
+from lfs_lerobot.oracles.sac import SacOracle
 from lfs_lerobot.presets import UserError, load_preset
 
 SPEC = {"kind": "sac", "task": "reacher_easy", "steps": 300, "seed": 0, "episode_length": 50}
@@ -68,13 +70,28 @@ def test_a_tampered_shipped_actor_is_refused_with_what_to_do(shipped_folder):
         make_oracle(SPEC)
 
 
-def test_the_package_manifest_matches_its_files_and_the_presets():
-    """Every actor the package ships loads, matches its sha256, and serves its dataset preset."""
-    entries = shipped.manifest()
-    presets = {load_preset("dataset", name)["oracle"].get("task"): load_preset("dataset", name)["oracle"]
+def test_the_package_manifest_matches_its_files_and_the_presets(monkeypatch):
+    """The package ships walker_stand's actor at least; every listed actor's bytes hash to its recorded
+    sha256, its settings are those its dataset preset gives SacOracle at the code's version, and
+    that preset's oracle is served from the shipped file, never trained."""
+    manifest_path = shipped.ACTORS_DIR / shipped.MANIFEST
+    assert manifest_path.is_file(), f"the package ships no {manifest_path}"
+    entries = json.loads(manifest_path.read_text())
+    assert "walker_stand" in entries
+    assert {p.name for p in shipped.ACTORS_DIR.glob("*.pt")} == {e["file"] for e in entries.values()}
+
+    def no_training(*args, **kwargs):
+        raise AssertionError("a preset with a shipped actor must not train or use the cache")
+
+    monkeypatch.setattr("lfs_lerobot.oracles.sac.cached_weights", no_training)
+    presets = {load_preset("dataset", name)["oracle"]["task"]: load_preset("dataset", name)["oracle"]
                for name in ("dmc_walker_stand", "dmc_walker_walk", "dmc_cheetah_run", "dmc_finger_spin")}
     for task, entry in entries.items():
         path = shipped.ACTORS_DIR / entry["file"]
-        assert sha256_file(path) == entry["sha256"]
-        preset = {k: v for k, v in presets[task].items() if k not in ("kind", "source")}
-        assert shipped.shipped_actor({**preset, "version": entry["settings"]["version"]}) == path
+        assert hashlib.sha256(path.read_bytes()).hexdigest() == entry["sha256"]
+        preset = presets[task]
+        expected = {k: v for k, v in preset.items() if k not in ("kind", "source")}
+        assert entry["settings"] == {**expected, "version": SacOracle.version}
+        oracle = make_oracle(preset)
+        assert oracle.describe()["source"] == "shipped" and oracle.path == path
+        assert oracle.settings()["version"] == SacOracle.version
