@@ -4,10 +4,12 @@ and the dataset or run folder that was there before is unchanged, byte for byte,
 from __future__ import annotations
 
 import hashlib
+import importlib.machinery
 import importlib.util
 import json
 import shutil
 import sys
+import types
 from pathlib import Path
 
 import pytest
@@ -17,12 +19,13 @@ from lerobot.policies.factory import get_policy_class, make_policy_config
 from support import reacher_plan
 
 import lerobot_policy_lfs  # noqa: F401  (registers our policy types)
+from lfs_lerobot import presets
 from lfs_lerobot.cli import main
 from lfs_lerobot.collect import _prepare_staging, _staging_dir
 from lfs_lerobot.envs.configuration_envs import LfsAdroitEnvConfig, LfsDmcEnvConfig
-from lfs_lerobot.optional import MissingPackageError, require_all, robot_packages
+from lfs_lerobot.optional import robot_packages
 from lfs_lerobot.oracles.cache import cache_path
-from lfs_lerobot.presets import load_preset
+from lfs_lerobot.oracles.sac import SacOracle
 from lfs_lerobot.robot.robot_preset import robot_fields
 
 
@@ -136,9 +139,9 @@ def test_unknown_task_names_list_the_valid_ones():
 def test_a_damaged_oracle_cache(tmp_path, capsys, monkeypatch):
     # As where no actor ships for these settings (walker_stand's does): the cache is what gets read.
     monkeypatch.setattr("lfs_lerobot.oracles.sac.shipped_actor", lambda settings: None)
-    oracle = load_preset("dataset", "dmc_walker_stand")["oracle"]
+    oracle = presets.load_preset("dataset", "dmc_walker_stand")["oracle"]
     settings = {k: oracle[k] for k in ("task", "steps", "seed", "action_repeat", "episode_length")}
-    cached = cache_path("sac", {**settings, "version": "1"})
+    cached = cache_path("sac", {**settings, "version": SacOracle.version})
     cached.parent.mkdir(parents=True, exist_ok=True)
     cached.write_bytes(b"PK\x03\x04 half a zip")  # a torch file cut short
     root = tmp_path / "walker"
@@ -172,19 +175,59 @@ def test_a_missing_teleoperator_package_is_one_message_with_its_install_command(
     assert not root.exists()
 
 
-def test_the_real_arm_presets_packages_are_checked_before_anything_connects():
-    """robot=xarm7 is never run here (its preset holds a real arm's address): its fields are read and
-    checked, which is what `lerobot record` and `lerobot eval` do before starting anything."""
-    fields = robot_fields("xarm7", "reach")
-    assert robot_packages(fields) == ["xarm", "pyrealsense2"]
-    missing = [m for m in robot_packages(fields) if importlib.util.find_spec(m) is None]
-    if not missing:
-        require_all(robot_packages(fields))  # everything installed: no error
-        return
-    with pytest.raises(MissingPackageError) as error:
-        require_all(robot_packages(fields))
-    assert f"needs the Python package {missing[0]}, which is not installed: pip install" in str(error.value)
-    assert "\n" not in str(error.value)
+def _loopback_xarm7(tmp_path: Path, monkeypatch) -> None:
+    """robot=xarm7 read from a copy of its preset whose arm address is loopback: should anything get as
+    far as connecting, it reaches no real arm (and the SDK boundary is faked besides)."""
+    text = (presets.preset_dir("robot") / "xarm7.yaml").read_text()
+    assert "ip: 192.168.1.185" in text
+    folder = tmp_path / "robot_cfg"
+    folder.mkdir()
+    (folder / "xarm7.yaml").write_text(text.replace("ip: 192.168.1.185", "ip: 127.0.0.1"))
+    real = presets.preset_dir
+    monkeypatch.setattr(presets, "preset_dir", lambda kind: folder if kind == "robot" else real(kind))
+
+
+def _module(name: str) -> types.ModuleType:
+    """A module `importlib.util.find_spec` finds (it reads the `__spec__` of what sys.modules holds)."""
+    module = types.ModuleType(name)
+    module.__spec__ = importlib.machinery.ModuleSpec(name, None)
+    return module
+
+
+@pytest.mark.parametrize("missing, install", [
+    ("xarm", "pip install xarm-python-sdk"), ("pyrealsense2", "pip install 'lerobot_policy_lfs[realsense]'")])
+def test_the_real_arm_presets_packages_are_checked_before_anything_connects(missing, install, tmp_path,
+                                                                            capsys, monkeypatch):
+    """With one of robot=xarm7's packages missing, `lerobot record` and `lerobot eval` exit 2 with its
+    install line, and neither starts lerobot-record nor constructs the arm's XArmAPI."""
+    assert robot_packages(robot_fields("xarm7", "reach")) == ["xarm", "pyrealsense2"]
+    _loopback_xarm7(tmp_path, monkeypatch)
+    constructed, started = [], []
+
+    class XArmAPI:  # the arm's SDK, faked: constructing it is connecting to the arm
+        def __init__(self, *args, **kwargs):
+            constructed.append((args, kwargs))
+
+    sdk = {"xarm": _module("xarm"), "xarm.wrapper": _module("xarm.wrapper"),
+           "pyrealsense2": _module("pyrealsense2")}
+    sdk["xarm.wrapper"].XArmAPI = XArmAPI
+    sdk["xarm"].wrapper = sdk["xarm.wrapper"]
+    for name, module in sdk.items():  # the missing one: not importable, even where it is installed
+        monkeypatch.setitem(sys.modules, name, None if name.split(".")[0] == missing else module)
+    assert [importlib.util.find_spec(m) is None for m in ("xarm", "pyrealsense2")] == \
+        [missing == "xarm", missing == "pyrealsense2"]
+    monkeypatch.setattr("lfs_lerobot.cli.record.run_script", lambda *a, **k: started.append(a) or 1)
+    expected = f"needs the Python package {missing}, which is not installed: {install}"
+
+    line = fails(capsys, "record", "robot=xarm7", "task=reach", f"root={tmp_path / 'data'}",
+                 "--robot.ip=127.0.0.1")
+    assert expected in line
+    model = _policy_checkpoint(tmp_path / "model", "front", actions=4)
+    line = fails(capsys, "eval", f"policy={model}", "robot=xarm7", "task=reach", "trials=1",
+                 f"output_dir={tmp_path / 'eval'}")
+    assert expected in line
+    assert started == [] and constructed == []
+    assert not (tmp_path / "data").exists() and not (tmp_path / "eval").exists()
 
 
 def test_an_existing_run_folder_is_refused_and_left_as_it_was(tmp_path, capsys):
