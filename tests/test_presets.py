@@ -1,5 +1,6 @@
 import pytest
 
+from lfs_lerobot.oracles.factory import ORACLE_KINDS, make_oracle
 from lfs_lerobot.presets import PresetError, load_preset, preset_dir, preset_names
 
 
@@ -21,10 +22,17 @@ def test_every_dataset_preset_configures_its_env_and_names_an_oracle_or_a_record
     for key, value in preset["env"].items():
         assert getattr(config, key) == (value if key != "cameras" else list(value)), key
     if "oracle" in preset:
-        assert preset["oracle"]["kind"] in ("reacher_ik", "sac", "dapg", "mppi", "distilled")
+        assert preset["oracle"]["kind"] in ORACLE_KINDS
         assert preset["oracle"].get("task", preset["env"]["task"]) == preset["env"]["task"]
     else:
         assert set(preset["record"]) <= {"robot", "teleop", "episodes"}
+
+
+@pytest.mark.parametrize("kind", ["mppi", "distilled"])
+def test_the_removed_oracle_kinds_are_refused(kind):
+    assert kind not in ORACLE_KINDS
+    with pytest.raises(ValueError, match=f"Unknown oracle kind '{kind}'. Valid kinds: reacher_ik, dapg, sac"):
+        make_oracle({"kind": kind, "task": "walker_stand"})
 
 
 @pytest.mark.parametrize("name", preset_names("policy"))
