@@ -8,7 +8,7 @@ import sys
 
 import pytest
 import torch
-from lerobot.datasets import LeRobotDataset, dataset_reader
+from lerobot.datasets import LeRobotDataset, dataset_reader, video_utils
 from lerobot.datasets.dataset_reader import DatasetReader
 
 from lfs_lerobot import frame_cache
@@ -18,11 +18,22 @@ CAMERA = "observation.images.fixed"
 
 @pytest.fixture
 def cache_home(tmp_path, monkeypatch):
+    """The cache off (LeRobot's own reads, even where `LFS_FRAME_CACHE=1` had the plugin turn it on at
+    import) and empty; whatever was set before is restored afterwards."""
     monkeypatch.setenv("HF_LEROBOT_HOME", str(tmp_path))
+    monkeypatch.delenv("LFS_FRAME_CACHE", raising=False)
     monkeypatch.setattr(frame_cache, "_opened", {})
     monkeypatch.setattr(dataset_reader, "decode_video_frames", dataset_reader.decode_video_frames)
     monkeypatch.setattr(DatasetReader, "get_item", DatasetReader.get_item)
+    frame_cache.disable()
     return tmp_path
+
+
+def assert_lerobots_own_reads() -> None:
+    """The baseline: LeRobot's video decoding and its item reads, not the cache's."""
+    assert dataset_reader.decode_video_frames is video_utils.decode_video_frames
+    assert video_utils.decode_video_frames.__module__ == "lerobot.datasets.video_utils"
+    assert DatasetReader.get_item.__module__ == "lerobot.datasets.dataset_reader"
 
 
 def all_items(root, **dataset_options) -> list[dict]:
@@ -34,7 +45,9 @@ def all_items(root, **dataset_options) -> list[dict]:
 def test_cached_frames_equal_lerobots_video_decoding(tiny_reacher_dataset, cache_home, return_uint8):
     stack = {CAMERA: [-2 / 25, -1 / 25, 0.0]}  # a frame stack, padded at episode starts
     options = {"delta_timestamps": stack, "return_uint8": return_uint8}
+    assert_lerobots_own_reads()
     decoded = all_items(tiny_reacher_dataset, **options)
+    assert not (cache_home / "lfs" / "frame_cache").exists()  # nothing read through the cache
     frame_cache.enable()
     cached = all_items(tiny_reacher_dataset, **options)
     for plain, fast in zip(decoded, cached, strict=True):
@@ -50,6 +63,7 @@ def test_every_column_equals_lerobots_arrow_reads(tiny_reacher_dataset, cache_ho
     timestamps, padding flags, the task) is what LeRobot's own reads give, with the same dtype."""
     options = {"delta_timestamps": {CAMERA: [-2 / 25, 0.0], "action": [-1 / 25, 0.0, 1 / 25, 2 / 25]},
                "episodes": episodes}
+    assert_lerobots_own_reads()
     plain = all_items(tiny_reacher_dataset, **options)
     frame_cache.enable()
     fast = all_items(tiny_reacher_dataset, **options)
