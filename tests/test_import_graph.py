@@ -1,11 +1,14 @@
-"""The package's imports: every module imports, and the graph of imports between its modules, those
-inside functions included, has no cycle."""
+"""The package's imports: every module imports on its own (in a process where none of ours was
+imported yet), and the graph of imports between its modules, those inside functions included, has no
+cycle."""
 
 from __future__ import annotations
 
 import ast
 import graphlib
-import importlib
+import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -53,6 +56,61 @@ def test_the_import_graph_has_no_cycle():
     assert set(order) == set(MODULES)
 
 
+# In a fresh interpreter: import every third-party module ours import (the slow part, done once), check
+# that none of ours came with them, then fork one child per module of ours, which imports it alone.
+FORKED_IMPORTS = r"""
+import importlib, json, os, sys, traceback
+ours, external = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+for name in external:
+    try:
+        importlib.import_module(name)
+    except Exception:
+        pass  # an optional package, imported only where it is used
+already = sorted(m for m in sys.modules if m.split(".")[0] in ("lfs_lerobot", "lerobot_policy_lfs"))
+results = {}
+for name in ours:
+    sys.stdout.flush()
+    sys.stderr.flush()
+    pid = os.fork()
+    if pid == 0:
+        try:
+            importlib.import_module(name)
+            os._exit(0)
+        except BaseException:
+            sys.stderr.write(f"--- {name}\n{traceback.format_exc()}")
+            sys.stderr.flush()
+            os._exit(1)
+    _, status = os.waitpid(pid, 0)
+    results[name] = os.waitstatus_to_exitcode(status)
+print(json.dumps({"already": already, "results": results}))
+"""
+
+
+def external_imports() -> list[str]:
+    names = set()
+    for path in MODULES.values():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom):
+                names.add(node.module)
+            elif isinstance(node, ast.Import):
+                names |= {alias.name for alias in node.names}
+    return sorted(n for n in names if n.split(".")[0] not in PACKAGES and n != "__future__")
+
+
+@pytest.fixture(scope="module")
+def fresh_imports() -> dict[str, int]:
+    """Each module's import exit code, each imported in a process where no module of ours was."""
+    run = subprocess.run([sys.executable, "-c", FORKED_IMPORTS, json.dumps(sorted(MODULES)),
+                          json.dumps(external_imports())], capture_output=True, text=True, cwd=ROOT,
+                         timeout=600)
+    assert run.returncode == 0, run.stderr[-3000:]
+    out = json.loads(run.stdout.strip().splitlines()[-1])
+    assert out["already"] == [], f"importing third-party modules imported ours: {out['already']}"
+    assert set(out["results"]) == set(MODULES)
+    return {"codes": out["results"], "stderr": run.stderr}
+
+
 @pytest.mark.parametrize("name", sorted(MODULES))
-def test_every_module_imports(name):
-    importlib.import_module(name)
+def test_every_module_imports_on_its_own(name, fresh_imports):
+    code = fresh_imports["codes"][name]
+    assert code == 0, fresh_imports["stderr"].split(f"--- {name}\n", 1)[-1].split("\n--- ", 1)[0][-3000:]
