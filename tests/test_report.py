@@ -9,6 +9,7 @@ import matplotlib.image
 import pytest
 
 from lfs_lerobot.cli import main
+from lfs_lerobot.presets import load_preset
 from lfs_lerobot.protocol import FIRST_EVAL_SEED
 from lfs_lerobot.report import write_report
 
@@ -86,14 +87,18 @@ def test_table_intervals_difference_oracle_and_paper_figures(tmp_path):
         assert image.shape[0] > 100 and image.shape[1] > 300 and image.std() > 0  # drawn, not blank
 
 
+def study_folder(path, record: dict, preset: str | None = None):
+    """A study folder holding `record` as study.json, run as study `preset` (its settings) if given."""
+    path.mkdir()
+    ran = record if preset is None else {**record, "study": load_preset("study", preset)}
+    (path / "study.json").write_text(json.dumps(ran))
+    return path
+
+
 def test_report_command_rebuilds_from_study_folders(tmp_path, capsys):
-    folders = []
-    for name, fabricated in (("reacher", REACHER), ("pen", PEN)):
-        folder = tmp_path / f"study-{name}"
-        folder.mkdir()
-        (folder / "study.json").write_text(json.dumps(fabricated))
-        folders.append(str(folder))
-    code = main(["report", "studies=reacher_cpu,reacher_cpu", f"study_dirs={','.join(folders)}",
+    folders = [study_folder(tmp_path / "study-reacher", REACHER, "table2_reacher"),
+               study_folder(tmp_path / "study-pen", PEN, "table2_pen")]
+    code = main(["report", "studies=table2_reacher,table2_pen", f"study_dirs={folders[0]},{folders[1]}",
                  "name=table", f"output_dir={tmp_path / 'out'}"])
     assert code == 0
     assert (tmp_path / "out" / "table.md").read_text().startswith("Produced by `lerobot report studies=")
@@ -101,6 +106,24 @@ def test_report_command_rebuilds_from_study_folders(tmp_path, capsys):
     code = main(["report", "studies=reacher_cpu", f"study_dirs={tmp_path / 'unfinished'}"])
     assert code == 2
     assert "No finished run of study reacher_cpu" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("preset", "ran", "differs"), [
+    ("table2_reacher", "table2_pen", "its dataset is 'adroit_pen', the preset's is 'dmc_reacher_easy'"),
+    ("reacher_cpu", "table2_reacher", "its collect is {'episodes': 100, 'image_size': 84, 'render_quality': "
+                                      "'fast'}, the preset's is {'episodes': 20, 'image_size': 84}")])
+def test_a_study_json_of_another_preset_is_refused(preset, ran, differs, tmp_path, capsys):
+    """reacher_cpu and table2_reacher share the task, the policies and the seeds: the data and training
+    settings still tell the records apart."""
+    folder = study_folder(tmp_path / "study", REACHER, ran)
+    args = ["report", f"studies={preset}", f"study_dirs={folder}", f"output_dir={tmp_path / 'out'}"]
+    code = main(args)
+    err = capsys.readouterr().err
+    assert code == 2 and f"{folder / 'study.json'} is not a record of study {preset}: {differs}" in err
+    assert not (tmp_path / "out").exists()
+    edited = {**load_preset("study", preset), "description": "reworded", "scale": "reworded"}
+    (folder / "study.json").write_text(json.dumps({**REACHER, "study": edited}))  # the prose may change
+    assert main(args) == 0
 
 
 POINT = "| 5.0 [5.0, 5.0] | 5.0 [5.0, 5.0] | 0.0 [0.0, 0.0] |"

@@ -174,6 +174,7 @@ def test_report_command_picks_the_layout_from_the_studies(tmp_path, capsys):
         folders[name] = tmp_path / name
         folders[name].mkdir()
         unmeasured = {k: v for k, v in study.items() if k != "floor"}  # the report measures the floor
+        unmeasured["study"] = load_preset("study", name)  # run as that preset (the report checks it)
         (folders[name] / "study.json").write_text(json.dumps(unmeasured))
     code = main(["report", "studies=data_efficiency_walker_stand",
                  f"study_dirs={folders['data_efficiency_walker_stand']}", f"output_dir={tmp_path / 'out'}"])

@@ -47,6 +47,7 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
         found = folder / "study.json"
         if found.is_file():
             record = json.loads(found.read_text())
+            check_record_of(name, preset, record, found)
         else:  # an unfinished study: the runs finished so far
             from lfs_lerobot.cli.study import finished_record
 
@@ -86,6 +87,21 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
     print(path.read_text(), file=sys.stdout)
     print(f"(written to {path})")
     return 0
+
+
+DESCRIPTIVE_KEYS = ("description", "scale")  # a study preset's prose: edited freely, shapes no run
+
+
+def check_record_of(name: str, preset: dict, record: dict, path: Path) -> None:
+    """A study.json is the record of study preset `name`: the settings it ran with (its `study`) are the
+    preset's, the prose aside; one of another preset (or of this one before an edit) is refused."""
+    ran = record.get("study") if isinstance(record.get("study"), dict) else {}
+    for key in sorted((set(ran) | set(preset)) - set(DESCRIPTIVE_KEYS)):
+        if ran.get(key) != preset.get(key):
+            raise PresetError(
+                f"{path} is not a record of study {name}: its {key} is {ran.get(key)!r}, the preset's is "
+                f"{preset.get(key)!r}; pass that study's own folder in study_dirs= (or run `lerobot study "
+                f"study={name}`).")
 
 
 def domain_frames(study: dict, seeds: list[int]) -> dict:
