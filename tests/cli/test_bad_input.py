@@ -1,5 +1,6 @@
 """Every key of every `lerobot` subcommand given wrong values (wrong type, out of range, unknown name,
-missing or wrong kind of file): exit code 2, one short line naming the key, no traceback, nothing run.
+missing or wrong kind of file): exit code 2, one short line about that key, no traceback, nothing run and
+nothing written (the cases' files, the working directory, $HF_LEROBOT_HOME).
 
 The bad values are written here per key, independently of the CLI's own tables; a key added to a
 subcommand without bad values here fails `test_every_key_of_every_subcommand_has_bad_values`.
@@ -108,17 +109,42 @@ def paths(tmp_path_factory) -> Path:
     return tmp
 
 
+def tree(folder: Path) -> dict[str, tuple[int, int] | None]:
+    """Every path under `folder` with its size and mtime (files) or None (folders)."""
+    if not folder.exists():
+        return {}
+    return {p.relative_to(folder).as_posix(): (p.stat().st_size, p.stat().st_mtime_ns)
+            if p.is_file() else None for p in folder.rglob("*")}
+
+
+@pytest.fixture
+def places(paths, tmp_path, monkeypatch) -> dict[str, Path]:
+    """Where a command could write: the cases' files, the working directory (runs/, docs/results/ are
+    relative to it), $HF_LEROBOT_HOME (datasets, caches) and the home LeRobot read at import."""
+    from lerobot.utils.constants import HF_LEROBOT_HOME
+
+    cwd, home = tmp_path / "cwd", tmp_path / "home"
+    cwd.mkdir()
+    home.mkdir()
+    monkeypatch.chdir(cwd)
+    monkeypatch.setenv("HF_LEROBOT_HOME", str(home))
+    return {"cases": paths, "cwd": cwd, "home": home, "lerobot_home": Path(HF_LEROBOT_HOME)}
+
+
 @pytest.mark.parametrize(("name", "key", "bad"), CASES, ids=[f"{n}-{k}={b}" for n, k, b in CASES])
-def test_a_bad_value_is_one_line_naming_the_key_with_exit_code_2(name, key, bad, paths, capsys):
+def test_a_bad_value_is_one_line_naming_the_key_with_exit_code_2(name, key, bad, paths, places, capsys):
     base = {k: _concrete(v, paths) for k, v in BASE[name].items() if k != key}
     value = _concrete(bad, paths)
-    before = sorted(p.relative_to(paths).as_posix() for p in paths.rglob("*"))
+    before = {place: tree(folder) for place, folder in places.items()}
     code = main([name, *(f"{k}={v}" for k, v in base.items()), f"{key}={value}"])
     out, err = capsys.readouterr()
     lines = err.strip().splitlines()
     assert code == 2, (out, err)
     assert len(lines) == 1 and lines[0].startswith("error: "), err
-    assert f"{key}={value}" in lines[0] or f"{key}=" in lines[0], lines[0]
+    # about this key and value first, not another key holding it (`episode` in `episode_length=`) nor
+    # a base key the command checked before it
+    assert lines[0].startswith(f"error: {key}={value}: "), lines[0]
     assert "Traceback" not in err and len(lines[0]) < 600
     assert out == ""  # nothing started (no "Equivalent LeRobot command", no collection)
-    assert sorted(p.relative_to(paths).as_posix() for p in paths.rglob("*")) == before  # nothing written
+    assert {place: tree(folder) for place, folder in places.items()} == before  # nothing written
+    assert not any(places["cwd"].iterdir()) and not any(places["home"].iterdir())
