@@ -164,6 +164,20 @@ def _action(delta, gripper=None) -> dict:
 TRACKING = 0.01  # m: how far the twin's end-effector may end from a (safe) target after one period
 
 
+def target_by_hand(current: np.ndarray, delta: np.ndarray, config: XarmSimConfig) -> np.ndarray:
+    """Where a delta command should send the end-effector, from the robot preset's numbers: each axis
+    moves delta x step_size metres, at most max_step and max_speed / fps, and ends inside the
+    workspace box, never below the table plus the clearance."""
+    per_axis = min(config.max_step, config.max_speed / config.fps)
+    target = []
+    for axis in range(3):
+        move = min(max(float(delta[axis]) * config.step_size, -per_axis), per_axis)
+        low = config.workspace_min[axis] if axis < 2 else max(config.workspace_min[2],
+                                                                config.table_z + config.min_clearance)
+        target.append(min(max(float(current[axis]) + move, low), config.workspace_max[axis]))
+    return np.array(target)
+
+
 @fuzz(ROBOT_EXAMPLES)
 @given(task=st.sampled_from(["reach", "pick"]), seed=st.integers(0, 10_000), data=st.data())
 def test_fuzzed_command_sequences_keep_the_twin_in_the_box_and_refuse_non_finite_input(
@@ -187,8 +201,10 @@ def test_fuzzed_command_sequences_keep_the_twin_in_the_box_and_refuse_non_finite
         sent = robot.send_action(_action(delta, gripper))
         target = robot.targets[-1]
         assert_safe_command(current, target, limits)
-        np.testing.assert_allclose(current + np.array(list(sent.values())[:3]) * robot.config.step_size,
-                                   target, atol=1e-9)  # what send_action reports is what was commanded
+        expected = target_by_hand(current, delta, robot.config)
+        np.testing.assert_allclose(target, expected, rtol=0, atol=1e-9)
+        np.testing.assert_allclose([sent[k] for k in ("delta_x", "delta_y", "delta_z")],
+                                   (expected - current) / robot.config.step_size, rtol=0, atol=1e-7)
         reached = robot.world.ee_pos()
         assert np.all(reached >= lo - TRACKING) and np.all(reached <= hi + TRACKING), (reached, lo, hi)
 
