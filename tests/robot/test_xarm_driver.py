@@ -142,10 +142,15 @@ def test_commands_go_through_the_safety_layer(arm):
 
 def test_an_error_code_stops_the_arm_and_raises_a_clear_error(arm):
     robot, api = arm("reach")
-    api.errors["set_position"] = 31  # e.g. a collision
-    with pytest.raises(XarmFault, match="error code 31.*error-code table"):
+    connected = len(api.calls)  # the home move (a set_position too) is among these
+    api.errors["set_position"] = 31  # e.g. a collision, reported after this command's set_position
+    with pytest.raises(XarmFault, match=r"error code 31 \(after set_position\).*error-code table"):
         robot.send_action({"delta_x": 1.0, "delta_y": 0.0, "delta_z": 0.0})
-    assert STOP in api.names()[api.names().index("set_position", 8):]
+    measure, command, *after = api.calls[connected:]
+    assert measure[0] == "get_position" and after and {c[0] for c in after} == {STOP}  # stopped, nothing else
+    # the failing call is this command's move (one step of +x from home), not the home move
+    assert command[0] == "set_position" and command[2]["wait"] is False
+    assert command[1][:3] == pytest.approx((400.0 + 1000.0 * robot.config.step_size, 0.0, 250.0))
 
 
 def test_a_failed_sdk_call_stops_the_arm(arm):
