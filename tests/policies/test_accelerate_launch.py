@@ -9,8 +9,9 @@ it exits: its main thread, holding the GIL, frees DDP's Reducer, whose ProcessGr
 worker thread, which is freeing the barrier's chain of finished work (the metric tensors) and waits
 for the GIL (pytorch/pytorch#56297, still open in torch 2.11; 1 run in 13 hung here with `--log_freq=1`).
 Each rank logs its optimizer steps and a checksum of the parameters after each step through
-torch's global optimizer-step hook, installed by a `sitecustomize` on PYTHONPATH (nothing in LeRobot
-or the package is replaced).
+torch's global optimizer-step hook, and the dataset indices (and a hash of the frames) of each batch
+its policy's forward gets through torch's global module forward hook, installed by a `sitecustomize`
+on PYTHONPATH (nothing in LeRobot or the package is replaced).
 """
 
 from __future__ import annotations
@@ -57,6 +58,21 @@ if os.environ.get("LFS_TEST_RANK_LOG") and os.environ.get("RANK") is not None:
                                 "squares": squares}) + "\\n")
 
     register_optimizer_step_post_hook(_after_step)
+
+    import hashlib
+    from torch.nn.modules.module import register_module_forward_pre_hook
+
+    def _batch_seen(module, args):
+        # the policy's forward gets the training batch (a dict with the frames' dataset indices)
+        batch = args[0] if args else None
+        if isinstance(batch, dict) and isinstance(batch.get("index"), torch.Tensor):
+            images = [k for k in sorted(batch) if k.startswith("observation.images.")]
+            digest = hashlib.sha256(batch[images[0]].detach().cpu().contiguous().numpy().tobytes())
+            with open(os.path.join(_dir, "batches-rank%s.jsonl" % _rank), "a") as f:
+                f.write(json.dumps({"module": type(module).__name__, "index": batch["index"].tolist(),
+                                    "images_sha256": digest.hexdigest()}) + "\\n")
+
+    register_module_forward_pre_hook(_batch_seen)
 '''
 
 
@@ -114,12 +130,28 @@ def test_accelerate_launch_trains_lfs_aug_on_two_processes_and_the_checkpoint_re
     assert returncode == 0, logs[-8000:]
     assert "Effective batch size: 4 x 2 = 8" in logs  # LeRobot's own account of the two processes
 
-    steps = {p.stem: [json.loads(line) for line in p.read_text().splitlines()] for p in ranks.glob("*.jsonl")}
+    steps = {p.stem: [json.loads(line) for line in p.read_text().splitlines()]
+             for p in ranks.glob("rank*.jsonl")}
     assert sorted(steps) == ["rank0", "rank1"]  # both processes ran optimizer steps ...
     assert all(len(s) == STEPS and all(e["world_size"] == 2 for e in s) for s in steps.values())
     for a, b in zip(steps["rank0"], steps["rank1"], strict=True):  # ... on one model, kept in sync by DDP
         assert a["sum"] == pytest.approx(b["sum"], rel=1e-9) and a["squares"] == pytest.approx(b["squares"])
     assert steps["rank0"][0]["squares"] != pytest.approx(steps["rank0"][-1]["squares"], rel=1e-9)  # it moved
+
+    # ... on different data: each rank's batches are its own shard of the dataset (not the same batch twice)
+    batches = {p.stem.removeprefix("batches-"): [json.loads(line) for line in p.read_text().splitlines()]
+               for p in ranks.glob("batches-*.jsonl")}
+    assert sorted(batches) == ["rank0", "rank1"]
+    assert all(len(b) == STEPS and all(len(e["index"]) == 4 for e in b) for b in batches.values()), batches
+    first = [set(batches[r][0]["index"]) for r in ("rank0", "rank1")]
+    assert first[0].isdisjoint(first[1]), first  # one global batch of 8 frames, split between the ranks
+    assert batches["rank0"][0]["images_sha256"] != batches["rank1"][0]["images_sha256"]
+    for a, b in zip(batches["rank0"], batches["rank1"], strict=True):
+        assert a["index"] != b["index"]
+    frames = json.loads((tiny_reacher_dataset / "meta" / "info.json").read_text())["total_frames"]
+    assert frames % 8 == 0 and frames // 8 < STEPS  # whole global batches of 2 x 4 make one epoch
+    epoch = sorted(i for rank in batches.values() for batch in rank[: frames // 8] for i in batch["index"])
+    assert epoch == list(range(frames))  # the first epoch: every frame once, on one rank or the other
 
     # One checkpoint (written by the main process only), and it reloads as the trained model.
     assert sorted(p.name for p in (out / "checkpoints").iterdir()) == [f"{STEPS:06d}", "last"]
