@@ -1,4 +1,4 @@
-import json
+import hashlib
 import os
 import signal
 import subprocess
@@ -155,10 +155,24 @@ def test_existing_dataset_with_other_settings_is_an_error(tiny_reacher_dataset):
     assert load(tiny_reacher_dataset).meta.total_episodes == 2  # untouched
 
 
+def tree_state(folder: Path) -> dict[str, tuple]:
+    """Every file and folder under `folder`: a file's sha256, size and mtime; a folder's mtime."""
+    state = {".": ("folder", folder.stat().st_mtime_ns)}
+    for path in sorted(folder.rglob("*")):
+        stat = path.stat()
+        key = path.relative_to(folder).as_posix()
+        state[key] = (hashlib.sha256(path.read_bytes()).hexdigest(), stat.st_size, stat.st_mtime_ns) \
+            if path.is_file() else ("folder", stat.st_mtime_ns)
+    return state
+
+
 def test_same_settings_is_a_no_op(tiny_reacher_dataset):
-    before = json.loads((tiny_reacher_dataset / "meta/lfs_lerobot.json").read_text())
-    collect(reacher_plan(tiny_reacher_dataset))
-    assert json.loads((tiny_reacher_dataset / "meta/lfs_lerobot.json").read_text()) == before
+    root = tiny_reacher_dataset
+    before, beside = tree_state(root), sorted(p.name for p in root.parent.iterdir())
+    assert "meta/lfs_lerobot.json" in before and any(k.endswith(".mp4") for k in before)
+    assert collect(reacher_plan(root)) == root
+    assert tree_state(root) == before  # every file's bytes and mtime, every folder's mtime
+    assert sorted(p.name for p in root.parent.iterdir()) == beside and not _staging_dir(root).exists()
 
 
 def _collect_in_a_subprocess(root: Path, episodes: int, workers: int,
