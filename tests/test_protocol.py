@@ -49,7 +49,13 @@ def test_every_evaluation_uses_the_same_fixed_seeds():
     assert FIRST_EVAL_SEED == 1000  # past every collection seed (0..N-1): no demonstration's scene
 
 
-def test_protocol_settings_are_checked():
-    for wrong in ({"protocol": "best"}, {"metric": "reward"}, {"eval_every_epochs": 0}):
-        with pytest.raises(ValueError):
-            ProtocolConfig(**wrong)
+@pytest.mark.parametrize(("wrong", "message"), [
+    ({"protocol": "best"}, r"^protocol=best: valid protocols are paper, final\.$"),
+    ({"metric": "reward"}, r"^metric=reward: valid metrics are .*\breturn\b.*\bsuccess\b"),
+    ({"eval_every_epochs": 0}, r"^eval_every_epochs=0: must be at least 1\.$"),
+    ({"epochs": 0}, r"^epochs=0: must be at least 1\.$"),
+    ({"eval_episodes": -2}, r"^eval_episodes=-2: must be at least 1\.$"),
+])
+def test_protocol_settings_are_checked(wrong, message):
+    with pytest.raises(ValueError, match=message):
+        ProtocolConfig(**wrong)
