@@ -1,5 +1,12 @@
+import contextlib
+import importlib
+import io
+import re
+from pathlib import Path
+
 import pytest
 
+import lfs_lerobot.cli
 from lfs_lerobot.cli import main
 from lfs_lerobot.cli.args import flag_value
 from lfs_lerobot.presets import PresetError
@@ -18,10 +25,31 @@ def test_help_lists_keys_and_presets(capsys):
         assert text in out
 
 
-@pytest.mark.parametrize("sub", ["collect", "train", "eval", "viz", "study"])
+def listed_subcommands() -> list[str]:
+    """The subcommands `lerobot --help` lists (its `subcommands:` line)."""
+    shown = io.StringIO()
+    with contextlib.redirect_stdout(shown):
+        assert main(["--help"]) == 0
+    (line,) = [line for line in shown.getvalue().splitlines() if line.startswith("subcommands: ")]
+    return line.removeprefix("subcommands: ").split(", ")
+
+
+LISTED = listed_subcommands()
+
+
+def test_the_listing_names_every_subcommand_module():
+    """Every module of lfs_lerobot/cli that defines a COMMAND is a listed subcommand, and only those."""
+    folder = Path(lfs_lerobot.cli.__file__).parent
+    modules = {p.stem for p in folder.glob("*.py") if re.search(r"^COMMAND = Command\(", p.read_text(), re.M)}
+    assert sorted(LISTED) == sorted(modules) and {"report", "record"} <= set(LISTED)
+
+
+@pytest.mark.parametrize("sub", LISTED)
 def test_every_subcommand_has_help(capsys, sub):
     code, out, _ = run(capsys, sub, "--help")
-    assert code == 0 and "keys:" in out
+    assert code == 0 and out.startswith(f"usage: lerobot {sub} key=value") and "\nkeys:\n" in out
+    keys = [line.split()[0] for line in out.split("\nkeys:\n", 1)[1].split("\n\n", 1)[0].splitlines()]
+    assert keys and set(keys) == set(importlib.import_module(f"lfs_lerobot.cli.{sub}").COMMAND.keys)
 
 
 def test_unknown_key_lists_the_valid_keys(capsys):
