@@ -1,5 +1,6 @@
-"""A non-editable install (a wheel) must carry the preset files."""
+"""A non-editable install (a wheel) must carry the preset files and the shipped SAC actors."""
 
+import hashlib
 import json
 import os
 import subprocess
@@ -11,22 +12,42 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 
 
-def test_wheel_ships_the_presets_and_finds_them(tmp_path):
+def test_wheel_ships_the_presets_and_the_sac_actors_and_finds_them(tmp_path):
     subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation",
                     "-w", str(tmp_path / "wheel"), str(REPO)], check=True, cwd=tmp_path)
     wheel = next((tmp_path / "wheel").glob("lerobot_policy_lfs-*.whl"))
+    site = tmp_path / "site"
     with zipfile.ZipFile(wheel) as archive:
-        archive.extractall(tmp_path / "site")
-    probe = ("import json; from lfs_lerobot.presets import preset_dir, preset_names; "
-             "print(json.dumps({k: [str(preset_dir(k)), preset_names(k)] for k in ('dataset', 'policy')}))")
-    env = {**os.environ, "PYTHONPATH": str(tmp_path / "site")}
+        archive.extractall(site)
+    probe = ("import json; from lfs_lerobot.presets import PRESET_KINDS, preset_dir, preset_names; "
+             "from lfs_lerobot.oracles import shipped; "
+             "print(json.dumps({'presets': {k: [f, str(preset_dir(k)), preset_names(k)] "
+             "for k, f in PRESET_KINDS.items()}, 'actors': str(shipped.ACTORS_DIR), "
+             "'manifest': shipped.manifest()}))")
+    env = {**os.environ, "PYTHONPATH": str(site)}
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True, env=env,
                          cwd=tmp_path)
     found = json.loads(out.stdout)
-    for kind, folder in (("dataset", "datasets_cfg"), ("policy", "policies")):
-        directory, names = found[kind]
-        assert directory.startswith(str(tmp_path / "site")) and directory.endswith(f"_presets/{folder}")
-        assert names == sorted(p.stem for p in (REPO / folder).glob("*.yaml"))
+    # every preset folder of the repository (each one a kind), all its presets, byte for byte
+    folders = {f for f, _, _ in found["presets"].values()}
+    assert folders == {p.parent.name for p in REPO.glob("*/*.yaml")}  # the repository's preset folders
+    for kind, (folder, directory, names) in found["presets"].items():
+        assert directory == str(site / "lfs_lerobot" / "_presets" / folder), kind
+        shipped_files = sorted((REPO / folder).glob("*.yaml"))
+        assert shipped_files and names == [p.stem for p in shipped_files], kind
+        for path in shipped_files:
+            assert (Path(directory) / path.name).read_bytes() == path.read_bytes(), path
+    # the SAC actors: every file of the package's sac_actors, loaded from the installed copy
+    actors = Path(found["actors"])
+    assert actors == site / "lfs_lerobot" / "oracles" / "sac_actors"
+    source = sorted(p for p in (REPO / "lfs_lerobot" / "oracles" / "sac_actors").iterdir() if p.is_file())
+    assert {p.name for p in source} >= {"manifest.json", "walker_stand.pt"}
+    assert sorted(p.name for p in actors.iterdir()) == [p.name for p in source]
+    for path in source:
+        assert (actors / path.name).read_bytes() == path.read_bytes(), path.name
+    assert "walker_stand" in found["manifest"]
+    for entry in found["manifest"].values():
+        assert hashlib.sha256((actors / entry["file"]).read_bytes()).hexdigest() == entry["sha256"]
 
 
 def test_every_package_folder_is_listed_for_the_wheel():
