@@ -102,6 +102,7 @@ def test_a_test_that_swallows_the_error_still_fails(pytester, monkeypatch):
     """))
     result = pytester.runpytest_subprocess("-p", "no:cacheprovider")
     result.assert_outcomes(passed=3, errors=2)  # the two hiders pass their call, then error
-    result.stdout.fnmatch_lines(["*ERROR at teardown of test_hides_it*", "*tried to reach the network beyond*",
+    result.stdout.fnmatch_lines(["*ERROR at teardown of test_hides_it*",
+                                 "*tried to reach the network beyond*",
                                  "*connect to ('224.0.0.1', 9) refused*test_inner.py*test_hides_it*"])
     result.stdout.fnmatch_lines(["*ERROR at teardown of test_hides_a_child_of_it*"])
