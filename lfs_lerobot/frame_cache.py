@@ -35,7 +35,9 @@ from lerobot.datasets.video_utils import FrameTimestampError, decode_video_frame
 from lfs_lerobot.hashing import sha256_file
 from lfs_lerobot.paths import frame_cache_dir
 
-_opened: dict[str, tuple[np.ndarray, float]] = {}
+# (path, inode, mtime, size) -> the video's frames: a video replaced at the same path (re-encoded) is
+# looked up again, by its new sha256, in this process too.
+_opened: dict[tuple[str, int, int, int], tuple[np.ndarray, float]] = {}
 _lock = threading.Lock()
 
 
@@ -64,7 +66,8 @@ def _build(video_path: Path, target: Path) -> None:
 
 def decoded_frames(video_path: str | Path) -> tuple[np.ndarray, float]:
     """(N, C, H, W) uint8 frames of the whole video (memory-mapped) and its average fps."""
-    key = str(video_path)
+    stat = os.stat(video_path)
+    key = (str(video_path), stat.st_ino, stat.st_mtime_ns, stat.st_size)
     with _lock:
         if key not in _opened:
             target = frame_cache_dir() / f"{sha256_file(Path(video_path))}.npy"

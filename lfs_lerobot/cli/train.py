@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 import json
+import os
 import shlex
 from dataclasses import dataclass
 from pathlib import Path
@@ -371,6 +372,14 @@ def resume_args(plan: TrainPlan) -> list[str] | None:
     return [f"--config_path={config_path}", "--resume=true"]
 
 
+def frame_cache_env(on: bool) -> dict[str, str] | None:
+    """lerobot-train's environment for `frame_cache=`: off, LFS_FRAME_CACHE=0 where the shell has it on
+    (exported for plain lerobot-train), which lerobot-train would otherwise inherit."""
+    if on:
+        return {"LFS_FRAME_CACHE": "1"}
+    return {"LFS_FRAME_CACHE": "0"} if os.environ.get("LFS_FRAME_CACHE") == "1" else None
+
+
 def run(values: dict[str, str], passthrough: list[str]) -> int:
     if as_bool(values, "explain", False):
         print(explain(values))
@@ -380,7 +389,7 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
         check_output_dir(Path(values["output_dir"]).expanduser(), resume)
     plan = TrainPlan(values)
     check_output_dir(plan.output_dir, resume)
-    env = {"LFS_FRAME_CACHE": "1"} if plan.frame_cache else None
+    env = frame_cache_env(plan.frame_cache)
     args = resume_args(plan) if resume else plan.lerobot_train_args()
     if args is None:
         print(f"The run in {plan.output_dir} finished training; evaluating its checkpoints.", flush=True)
