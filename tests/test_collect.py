@@ -119,19 +119,12 @@ def test_dataset_video_frames_are_close_to_the_rendered_frames(tiny_reacher_data
 @pytest.mark.slow
 def test_kill_minus_nine_then_resume_gives_exactly_n_episodes(tmp_path, tiny_reacher_dataset):
     root = tmp_path / "killed"
-    tests_dir = str(Path(__file__).parent)
-    script = (f"import sys, pathlib; sys.path.insert(0, {tests_dir!r}); from support import reacher_plan; "
-              "from lfs_lerobot.collect import collect; "
-              f"collect(reacher_plan(pathlib.Path({str(root)!r}), episodes=6, episode_length=40))")
-    proc = subprocess.Popen([sys.executable, "-c", script])
     staging = _staging_dir(root)
-    deadline = time.time() + 120
-    while time.time() < deadline and len(list(staging.glob("episode_*[0-9].npz"))) < 2:
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    staged_before = len(list(staging.glob("episode_*[0-9].npz")))
-    assert 2 <= staged_before < 6, "the kill should land mid-collection"
+    # Killed while writing episode 2's staged file, half of it on disk.
+    proc = _collect_in_a_subprocess(tmp_path, root, 6, 1, 40, STOP_MID_WRITE)
+    _kill_group(_stopped(proc, tmp_path, staging, staged=2))
+    assert sorted(p.name for p in staging.glob("episode_*")) == [
+        "episode_000000.npz", "episode_000001.npz", "episode_000002.tmp.npz"]
     assert not root.exists()
 
     collect(reacher_plan(root, episodes=6, episode_length=40))
@@ -161,15 +154,81 @@ def test_same_settings_is_a_no_op(tiny_reacher_dataset):
     assert json.loads((tiny_reacher_dataset / "meta/lfs_lerobot.json").read_text()) == before
 
 
-def _collect_in_a_subprocess(root: Path, episodes: int, workers: int,
-                             episode_length: int) -> subprocess.Popen:
-    tests_dir = str(Path(__file__).parent)
-    script = (f"import sys, pathlib; sys.path.insert(0, {tests_dir!r}); from support import reacher_plan; "
-              "from lfs_lerobot.collect import collect; "
-              f"collect(reacher_plan(pathlib.Path({str(root)!r}), episodes={episodes}, workers={workers}, "
-              f"episode_length={episode_length}))")
+# A killed collection is stopped at a chosen point, not after a sleep: a hook of its script blocks
+# there and writes a marker file, and the test kills it once the marker is there. The script is a file:
+# the spawned workers of workers=2 import it as __mp_main__, hooks included (not its main block).
+COLLECT_THEN_STOP = """
+import os, pathlib, sys, threading
+sys.path.insert(0, {tests_dir!r})
+MARKERS = pathlib.Path(sys.argv[1])
+
+
+def stop_here():
+    (MARKERS / f"stopped-{{os.getpid()}}").touch()
+    threading.Event().wait()  # until killed
+{hook}
+
+if __name__ == "__main__":
+    from support import reacher_plan
+    from lfs_lerobot.collect import collect
+    root, episodes, workers, length = pathlib.Path(sys.argv[2]), *map(int, sys.argv[3:6])
+    collect(reacher_plan(root, episodes=episodes, workers=workers, episode_length=length))
+"""
+STOP_MID_WRITE = """
+import io
+import numpy
+_save = numpy.savez_compressed
+def savez_compressed(file, **arrays):  # episode 2's staged file: half written, then stopped
+    if "episode_000002" not in str(file):
+        return _save(file, **arrays)
+    buffer = io.BytesIO()
+    _save(buffer, **arrays)
+    pathlib.Path(file).write_bytes(buffer.getvalue()[: len(buffer.getvalue()) // 2])
+    stop_here()
+numpy.savez_compressed = savez_compressed
+"""
+STOP_AT_SLOT_2 = """
+from lfs_lerobot.collect import _Worker
+_run_slot = _Worker.run_slot.__func__
+def run_slot(cls, slot):  # a worker given slot 2 or later stops before its rollout
+    if slot >= 2:
+        stop_here()
+    return _run_slot(cls, slot)
+_Worker.run_slot = classmethod(run_slot)
+"""
+STOP_MID_BUILD = """
+from lerobot.datasets import LeRobotDataset
+_add_frame, _frames = LeRobotDataset.add_frame, [0]
+def add_frame(self, frame):  # the dataset build, half-way through its second episode's frames
+    _frames[0] += 1
+    if _frames[0] == {frame}:
+        stop_here()
+    return _add_frame(self, frame)
+LeRobotDataset.add_frame = add_frame
+"""
+
+
+def _collect_in_a_subprocess(tmp_path: Path, root: Path, episodes: int, workers: int, episode_length: int,
+                             hook: str) -> subprocess.Popen:
+    script = tmp_path / "collect_then_stop.py"
+    script.write_text(COLLECT_THEN_STOP.format(tests_dir=str(Path(__file__).parent), hook=hook))
+    markers = tmp_path / "stopped"
+    markers.mkdir()
     # Its own process group: kill -9 reaches the pool's worker processes too, as a terminal's would.
-    return subprocess.Popen([sys.executable, "-c", script], start_new_session=True)
+    return subprocess.Popen([sys.executable, str(script), str(markers), str(root), str(episodes),
+                             str(workers), str(episode_length)], start_new_session=True)
+
+
+def _stopped(proc: subprocess.Popen, tmp_path: Path, staging: Path, staged: int) -> subprocess.Popen:
+    """`proc`, once a hook stopped it and `staged` episodes are staged (with 2 workers, the other may
+    still be finishing its episode). The deadline only bounds a hang: the child stops itself."""
+    deadline = time.monotonic() + 1200
+    while not (any((tmp_path / "stopped").iterdir())
+               and len(list(staging.glob("episode_*[0-9].npz"))) >= staged):
+        assert proc.poll() is None, "the collection ended before its stopping point"
+        assert time.monotonic() < deadline, "the collection did not reach its stopping point in 20 min"
+        time.sleep(0.05)
+    return proc
 
 
 def _kill_group(proc: subprocess.Popen) -> None:
@@ -208,12 +267,10 @@ def test_kill_minus_nine_during_the_dataset_build_then_resume_gives_exactly_n_in
 ):
     root = tmp_path / "killed"
     building = root.with_name(root.name + ".building")
-    proc = _collect_in_a_subprocess(root, KILLED_EPISODES, 1, KILLED_LENGTH)
-    deadline = time.time() + 300
-    while time.time() < deadline and not (building / "meta").exists() and proc.poll() is None:
-        time.sleep(0.01)
-    time.sleep(0.3)  # well inside the build: frames are being encoded
-    _kill_group(proc)
+    stop = STOP_MID_BUILD.format(frame=KILLED_LENGTH + KILLED_LENGTH // 2)  # frames are being encoded
+    proc = _collect_in_a_subprocess(tmp_path, root, KILLED_EPISODES, 1, KILLED_LENGTH, stop)
+    _kill_group(_stopped(proc, tmp_path, _staging_dir(root), staged=KILLED_EPISODES))
+    assert (building / "meta").is_dir()
     assert building.exists() and not root.exists(), "the kill should land during the build"
     assert len(list(_staging_dir(root).glob("episode_*[0-9].npz"))) == KILLED_EPISODES  # all staged
 
@@ -226,13 +283,11 @@ def test_kill_minus_nine_during_the_dataset_build_then_resume_gives_exactly_n_in
 def test_kill_minus_nine_with_two_workers_then_resume_gives_exactly_n_episodes(tmp_path, uninterrupted):
     root = tmp_path / "killed"
     staging = _staging_dir(root)
-    proc = _collect_in_a_subprocess(root, KILLED_EPISODES, 2, KILLED_LENGTH)
-    deadline = time.time() + 300
-    while time.time() < deadline and len(list(staging.glob("episode_*[0-9].npz"))) < 2:
-        time.sleep(0.05)
-    _kill_group(proc)
-    staged = len(list(staging.glob("episode_*[0-9].npz")))
-    assert 2 <= staged < KILLED_EPISODES and not root.exists(), "the kill should land mid-collection"
+    # Killed once slots 0 and 1 are staged and a worker took slot 2: episodes of the pool in flight.
+    proc = _collect_in_a_subprocess(tmp_path, root, KILLED_EPISODES, 2, KILLED_LENGTH, STOP_AT_SLOT_2)
+    _kill_group(_stopped(proc, tmp_path, staging, staged=2))
+    assert sorted(p.name for p in staging.glob("episode_*")) == ["episode_000000.npz", "episode_000001.npz"]
+    assert not root.exists()
 
     collect(reacher_plan(root, episodes=KILLED_EPISODES, workers=2, episode_length=KILLED_LENGTH))
     _assert_exactly_the_uninterrupted_dataset(root, uninterrupted)
