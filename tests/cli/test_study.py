@@ -62,11 +62,29 @@ RESUMABLE_STUDY = {
 KILLABLE = """
 import sys
 from pathlib import Path
-from lfs_lerobot import presets
+from lfs_lerobot import lerobot_scripts, presets
 shipped = presets.preset_dir
 presets.preset_dir = lambda kind: Path(sys.argv[1]) if kind == "study" else shipped(kind)
+script_path = lerobot_scripts.script_path
+lerobot_scripts.script_path = lambda name: sys.argv[2] if name == "lerobot-train" else script_path(name)
 from lfs_lerobot.cli import main
-sys.exit(main(sys.argv[2:]))
+sys.exit(main(sys.argv[3:]))
+"""
+# LeRobot's lerobot-train, stopped once the checkpoint at `step` is saved and linked as last: the
+# study is killed there, not after polling for it (the run could have trained on past a later one).
+TRAIN_THEN_STOP = """#!{python}
+import sys, threading
+from pathlib import Path
+from lerobot.scripts import lerobot_train
+update = lerobot_train.update_last_checkpoint
+def update_last_checkpoint(checkpoint_dir):
+    update(checkpoint_dir)
+    if Path(checkpoint_dir).name == "{step:06d}":
+        Path({marker!r}).touch()
+        threading.Event().wait()  # until killed
+lerobot_train.update_last_checkpoint = update_last_checkpoint
+sys.argv[0] = "lerobot-train"
+sys.exit(lerobot_train.main())
 """
 
 
@@ -84,11 +102,18 @@ def test_an_interrupted_run_continues_from_its_last_checkpoint(tmp_path, monkeyp
     args = ["study", "study=resumable", f"output_dir={out}", f"root={tmp_path / 'data'}", "device=cpu"]
     run_dir = out / "lfs-seed1"
     first = run_dir / "checkpoints" / "000120"
-    process = subprocess.Popen([sys.executable, "-c", KILLABLE, str(studies), *args], start_new_session=True)
-    deadline = time.time() + 600
-    while (run_dir / "checkpoints" / "last").resolve().name != "000120":  # saved, then linked as last
-        assert process.poll() is None and time.time() < deadline, "the run ended before it could be killed"
-        time.sleep(0.02)
+    stopped = tmp_path / "stopped-at-120"
+    train_then_stop = tmp_path / "lerobot-train"
+    train_then_stop.write_text(TRAIN_THEN_STOP.format(python=sys.executable, step=120, marker=str(stopped)))
+    train_then_stop.chmod(0o755)
+    process = subprocess.Popen([sys.executable, "-c", KILLABLE, str(studies), str(train_then_stop), *args],
+                               start_new_session=True)
+    deadline = time.monotonic() + 1800  # bounds a hang only: the run stops itself at step 120
+    while not stopped.exists():
+        assert process.poll() is None, "the run ended before it could be killed"
+        assert time.monotonic() < deadline, "the run did not reach its checkpoint at step 120 in 30 min"
+        time.sleep(0.05)
+    assert (run_dir / "checkpoints" / "last").resolve().name == "000120"  # saved, then linked as last
     os.killpg(process.pid, signal.SIGKILL)  # the study and its lerobot-train, mid-run
     process.wait()
     assert not (run_dir / "checkpoints" / "000240").exists() and not (run_dir / "protocol.json").exists()
