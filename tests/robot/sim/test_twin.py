@@ -31,6 +31,18 @@ def twin():
         robot.disconnect()
 
 
+@pytest.fixture
+def clock(monkeypatch) -> list[float]:
+    """The twin's clock (its episode time), standing still unless the test moves it: `clock[0] += s`."""
+    from types import SimpleNamespace
+
+    from lfs_lerobot.robot.sim import robot as sim_robot
+
+    now = [100.0]
+    monkeypatch.setattr(sim_robot, "time", SimpleNamespace(perf_counter=lambda: now[0]))
+    return now
+
+
 @pytest.mark.parametrize("task", ["reach", "pick"])
 def test_reset_puts_the_arm_home_tool_down_and_draws_the_scene(twin, task):
     robot = twin(task)
@@ -99,8 +111,8 @@ def test_gripper_closes_and_opens_on_keyboard_ee_values(twin):
     assert robot.get_observation()["gripper_pos"] > 0.9
 
 
-def test_under_lerobot_record_a_new_scene_starts_after_episode_length_commands(twin):
-    robot = twin("reach", episode_length=3, fps=1)  # 3.5 s: only the command count matters here
+def test_under_lerobot_record_a_new_scene_starts_after_episode_length_commands(twin, clock):
+    robot = twin("reach", episode_length=3, fps=1)  # the clock stands still: only the command count counts
     goals = []
     for _ in range(3):
         robot.get_observation()
@@ -118,16 +130,16 @@ def test_under_lerobot_record_a_new_scene_starts_after_episode_length_commands(t
     assert robot.episode_seed == 50
 
 
-def test_a_slow_recording_loop_still_gets_a_new_scene_after_its_episode_time(twin):
-    import time
-
-    # lerobot-record's episode: 2 s (+ half a period), long enough for a loaded machine to stay in time.
+def test_a_slow_recording_loop_still_gets_a_new_scene_after_its_episode_time(twin, clock):
+    # lerobot-record's episode: 100 steps at 50 fps, 2 s; the twin allows half a period more.
     robot = twin("reach", episode_length=100, fps=50)
     robot.get_observation()
     robot.send_action({"delta_x": 0.0, "delta_y": 0.0, "delta_z": 0.0})
+    clock[0] += 2.0
     robot.get_observation()
-    assert robot.episode_index == 0  # in time: the same scene
-    time.sleep(2.1)  # the loop fell behind and lerobot-record ended the episode
+    assert robot.episode_index == 0  # in time (2 s, within the half period): the same scene
+    robot.send_action({"delta_x": 0.0, "delta_y": 0.0, "delta_z": 0.0})
+    clock[0] += 0.02  # the loop fell behind and lerobot-record ended the episode
     robot.get_observation()
     assert robot.episode_index == 1 and robot.steps == 0
 
