@@ -207,6 +207,26 @@ def assert_same_step_as_the_plain_path(policy: LfsPolicy, batch: dict) -> None:
         torch.testing.assert_close(own, plain, rtol=1e-8, atol=1e-10)
 
 
+@pytest.fixture
+def one_torch_thread():
+    """One thread for the eager ops and for the kernels torch.compile writes, restored after: the sums
+    of the two paths (BatchNorm's statistics, the convolutions' weight gradients) are then split the same
+    way whatever the machine's or runner's thread count. Inductor's kernels get their thread count from
+    its `cpp.threads` (part of its cache key) when written, not from torch's at run time: a kernel cached
+    by a run on more threads is not reused. In float64 the paths differed by about 1e-6 of the
+    tolerance at 1, 2 and 4 threads (a 2-core machine)."""
+    import torch._inductor.config as inductor_config
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        with inductor_config.patch({"cpp.threads": 1}):
+            yield
+    finally:
+        torch.set_num_threads(threads)
+
+
+@pytest.mark.usefixtures("one_torch_thread")
 @pytest.mark.parametrize(("policy_type", "size"), [("lfs_aug", SIZE), ("lfs", SIZE), ("lfs_aug", 84)])
 def test_fast_training_step_gives_the_plain_paths_outputs_and_gradients(policy_type, size):
     """The default (channels-last, shift and crop in one copy) step against the plain one, same draw.
@@ -217,6 +237,7 @@ def test_fast_training_step_gives_the_plain_paths_outputs_and_gradients(policy_t
     assert_same_step_as_the_plain_path(policy, float64_batch(6, size, torch.Generator().manual_seed(3)))
 
 
+@pytest.mark.usefixtures("one_torch_thread")
 def test_compiled_training_step_gives_the_plain_paths_outputs_and_gradients():
     """compile_encoder (what `lerobot train` turns on for long runs): torch.compile'd ConvNet against
     the plain step, same draw; a batch of another size (an epoch's last) takes the plain module."""
@@ -227,5 +248,6 @@ def test_compiled_training_step_gives_the_plain_paths_outputs_and_gradients():
     for b in (6, 6, 5):
         assert_same_step_as_the_plain_path(policy, float64_batch(b, SIZE, g))
     compiled_module, batch_size = policy._compiled
+    assert torch.get_num_threads() == 1  # the fixture's, through the compile
     assert batch_size == 6 and compiled_module is not policy.encoder  # it was compiled, for the first size
     assert set(policy.state_dict()) == plain_keys  # nothing of the compiled module is saved
