@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 import json
+import os
 import shlex
 from dataclasses import dataclass
 from pathlib import Path
@@ -374,6 +375,14 @@ def resume_args(plan: TrainPlan) -> list[str] | None:
     return [f"--config_path={config_path}", "--resume=true"]
 
 
+def frame_cache_env(on: bool) -> dict[str, str] | None:
+    """lerobot-train's environment for `frame_cache=`: off, LFS_FRAME_CACHE=0 where the shell has it on
+    (exported for plain lerobot-train), which lerobot-train would otherwise inherit."""
+    if on:
+        return {"LFS_FRAME_CACHE": "1"}
+    return {"LFS_FRAME_CACHE": "0"} if os.environ.get("LFS_FRAME_CACHE") == "1" else None
+
+
 def run(values: dict[str, str], passthrough: list[str]) -> int:
     if as_bool(values, "explain", False):
         print(explain(values))
@@ -383,9 +392,9 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
         check_output_dir(Path(values["output_dir"]).expanduser(), resume)
     plan = TrainPlan(values)
     check_output_dir(plan.output_dir, resume)
-    # every step's loss recorded beside the run (train_loss.py); the frame cache serves the reads
-    env = {"LFS_FRAME_CACHE": "1"} if plan.frame_cache else {}
-    env[train_loss.ENV] = str((plan.output_dir / train_loss.FILE_NAME).resolve())
+    # the frame cache serves the reads; every step's loss is recorded beside the run (train_loss.py)
+    env = {**(frame_cache_env(plan.frame_cache) or {}),
+           train_loss.ENV: str((plan.output_dir / train_loss.FILE_NAME).resolve())}
     args = resume_args(plan) if resume else plan.lerobot_train_args()
     if args is None:
         print(f"The run in {plan.output_dir} finished training; evaluating its checkpoints.", flush=True)
