@@ -122,11 +122,12 @@ def test_default_workers_and_frame_cache_train_exactly_as_the_in_process_decoder
         runs[name] = (lerobot_train_line(printed), steps, cache_files(home), weights(tmp_path / name))
 
     command, steps, files, trained = runs["default"]
-    assert command[:2] == ["LFS_FRAME_CACHE=1", "lerobot-train"]
+    assert command[0] == "LFS_FRAME_CACHE=1" and command[1].startswith("LFS_TRAIN_LOSS=")
+    assert command[2] == "lerobot-train"
     assert "--num_workers=2" in command and "--dataloader_multiprocessing_context=fork" in command
     assert len(files) == 1  # the run read its frames from the cache, built for the one video file
     plain_command, plain_steps, plain_files, plain_trained = runs["plain"]
-    assert plain_command[:2] == ["LFS_FRAME_CACHE=0", "lerobot-train"]
+    assert plain_command[0] == "LFS_FRAME_CACHE=0" and plain_command[2] == "lerobot-train"
     assert "--num_workers=0" in plain_command
     assert not any(a.startswith("--dataloader_multiprocessing_context") for a in plain_command)
     assert plain_files == []  # LeRobot's own decoder: no cache built
