@@ -88,6 +88,9 @@ def task_rows(study: dict[str, Any]) -> dict[str, Any]:
             "values": values, "interval": mean_interval(values) if values else None,
             "wall_s": [r.get("wall_s") for r in runs],
             "curves": [[(e["epoch"], e[metric] * scale) for e in r["evaluations"]] for r in runs],
+            # lerobot-train's loss, mean since the previous checkpoint (records from before it: none)
+            "losses": [[(e["epoch"], e["train_loss"]) for e in r["evaluations"] if "train_loss" in e]
+                       for r in runs],
         }
     control, treated = (row["policies"][p]["values"] for p in POLICIES)
     row["difference"] = difference_interval(treated, control) if treated and control else None
@@ -133,31 +136,56 @@ def table(rows: list[dict[str, Any]], scale_note: str) -> str:
     return "\n".join(lines)
 
 
+def _band(ax, curves: list[list[tuple[float, float]]], label: str) -> None:
+    """Mean over the runs' curves (cut to the shortest) with a min-max band."""
+    length = min(len(c) for c in curves)
+    epochs = np.array([e for e, _ in curves[0][:length]])
+    values = np.array([[v for _, v in c[:length]] for c in curves])
+    ax.plot(epochs, values.mean(0), marker="o", label=label)
+    if len(curves) > 1:
+        ax.fill_between(epochs, values.min(0), values.max(0), alpha=0.2)
+
+
 def plot_curves(rows: list[dict[str, Any]], path: Path) -> Path:
+    """A panel per task of the metric at every checkpoint; below it, where the records hold it, the
+    training loss over the same epochs."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, len(rows), figsize=(max(5.0, 4.2 * len(rows)), 3.2), squeeze=False)
-    for ax, row in zip(axes[0], rows, strict=True):
+    with_loss = any(all(row["policies"][p]["losses"]) and row["policies"][p]["losses"]
+                    for row in rows for p in POLICIES)
+    panels = 2 if with_loss else 1
+    fig, axes = plt.subplots(panels, len(rows), figsize=(max(5.0, 4.2 * len(rows)), 3.2 * panels),
+                             squeeze=False, sharex="col")
+    for column, row in enumerate(rows):
+        ax = axes[0][column]
         for policy in POLICIES:
-            curves = row["policies"][policy]["curves"]
-            if not curves:
-                continue
-            length = min(len(c) for c in curves)
-            epochs = np.array([e for e, _ in curves[0][:length]])
-            values = np.array([[v for _, v in c[:length]] for c in curves])
-            mean = values.mean(0)
-            ax.plot(epochs, mean, marker="o", label=policy)
-            if len(curves) > 1:
-                ax.fill_between(epochs, values.min(0), values.max(0), alpha=0.2)
+            if row["policies"][policy]["curves"]:
+                _band(ax, row["policies"][policy]["curves"], policy)
         ax.set_title(row["task"])
-        ax.set_xlabel("epoch")
         ax.set_ylabel("success %" if row["metric"] == "success" else "return")
-        ax.grid(alpha=0.3)
-        ax.legend()
-    fig.suptitle("Metric at every evaluated checkpoint: mean over seeds, band = min-max", fontsize=9)
+        if with_loss:
+            loss_ax = axes[1][column]
+            for policy in POLICIES:
+                losses = row["policies"][policy]["losses"]
+                if losses and all(losses):
+                    _band(loss_ax, losses, policy)
+            if not loss_ax.lines:
+                loss_ax.text(0.5, 0.5, "no training loss recorded", ha="center", va="center",
+                             transform=loss_ax.transAxes, fontsize=8)
+            loss_ax.set_ylabel("training loss (MSE)")
+            loss_ax.set_yscale("log" if loss_ax.lines else "linear")
+        for a in axes[:, column]:
+            a.grid(alpha=0.3)
+            if a.lines:
+                a.legend()
+        axes[-1][column].set_xlabel("epoch")
+    title = "Metric at every evaluated checkpoint"
+    if with_loss:
+        title += "; below, lerobot-train's loss, mean since the previous checkpoint"
+    fig.suptitle(title + ": mean over seeds, band = min-max", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=80)
     plt.close(fig)

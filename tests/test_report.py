@@ -163,3 +163,31 @@ def t_interval_n(values: list[float]) -> tuple[float, float, float]:
     mean = sum(values) / n
     half = t.ppf(0.975, n - 1) * math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1)) / math.sqrt(n)
     return mean, mean - half, mean + half
+
+
+def with_losses(record: dict, losses: list[float]) -> dict:
+    """`record` with every run's evaluations carrying `losses` as their train_loss."""
+    results = {policy: [{**r, "evaluations": [{**e, "train_loss": v} for e, v in
+                                              zip(r["evaluations"], losses, strict=True)]} for r in runs]
+               for policy, runs in record["results"].items()}
+    return {**record, "results": results}
+
+
+def test_the_curves_get_a_row_of_training_loss_panels_where_the_records_hold_it(tmp_path):
+    from lfs_lerobot.report import task_rows
+
+    losses = [0.4, 0.1, 0.025]
+    row = task_rows(with_losses(REACHER, losses))
+    assert row["policies"]["lfs_aug"]["losses"] == [[(2.0, 0.4), (4.0, 0.1), (6.0, 0.025)]] * 3
+    assert task_rows(REACHER)["policies"]["lfs"]["losses"] == [[], [], []]  # older records: none
+    old = tmp_path / "old"
+    new = tmp_path / "new"
+    write_report([REACHER, PEN], old.mkdir() or old, "t2", "lerobot report studies=x", "84 px")
+    write_report([with_losses(REACHER, losses), PEN], new.mkdir() or new, "t2", "lerobot report studies=x",
+                 "84 px")
+    before, after = (matplotlib.image.imread(d / "t2_curves.png") for d in (old, new))
+    # 3.2 inches a row of panels at 80 dpi: one row without losses, two with them
+    assert before.shape[0] == 256 and after.shape[0] == 512 and before.shape[1] == after.shape[1]
+    width = after.shape[1]
+    loss_panel = after[280:490, 40:width // 2 - 20]  # reacher's loss panel: lines drawn, not blank
+    assert loss_panel.std() > 0.05
