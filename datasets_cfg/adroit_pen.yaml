@@ -13,7 +13,7 @@ oracle:                   # privileged, true-state expert (lfs_lerobot/oracles/d
 collect:
   episodes: 100
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)
-  keep_only_successful: true  # the paper's demos are expert successes (the expert's rate: docs/results);
+  keep_only_successful: true  # the paper's demos are expert successes (the expert's rate: docs/datasets.md);
                               # a failed seed is replaced by seed + i + k * episodes
 eval:                     # ProtocolConfig fields (lfs_lerobot/protocol.py)
   episodes: 25            # fixed seeds 1000..1024 (eai-vc/PVR evaluate 50)

@@ -13,10 +13,10 @@ oracle:                   # privileged, true-state expert (lfs_lerobot/oracles/d
 collect:
   episodes: 100
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)
-  keep_only_successful: true  # the paper's demos are expert successes (the expert's rate: docs/results);
+  keep_only_successful: true  # the paper's demos are expert successes (the expert's rate: docs/datasets.md);
                               # a failed seed is replaced by seed + i + k * episodes
   action_noise: 0.1       # DART: executed action = oracle's + N(0, 0.1), the oracle's is recorded;
-                          # what it does to cloning: docs/results/oracles.md
+                          # what it does to cloning: docs/oracles.md
 eval:                     # ProtocolConfig fields (lfs_lerobot/protocol.py)
   episodes: 25            # fixed seeds 1000..1024 (eai-vc/PVR evaluate 50)
   metric: success         # success: more than 25 goal-achieved steps in the episode (DAPG)

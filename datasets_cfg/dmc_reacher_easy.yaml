@@ -16,6 +16,6 @@ collect:
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)
   keep_only_successful: false
   action_noise: 1.0       # DART: executed action = oracle's + N(0, 1) (clipped), the oracle's is recorded;
-                          # what it does to cloning: docs/results/oracles.md
+                          # what it does to cloning: docs/oracles.md
 eval:                     # ProtocolConfig fields (lfs_lerobot/protocol.py) that differ from its defaults
   max_return: 1000        # normalized return = return / 1000

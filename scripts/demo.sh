@@ -9,7 +9,7 @@ BIN=.venv/bin
 if [ -z "${DISPLAY:-}" ]; then export MUJOCO_GL=${MUJOCO_GL:-egl}; fi
 export HF_HUB_OFFLINE=${HF_HUB_OFFLINE:-1}
 # 200 reaching demos (200 target positions: what the policy must generalise over; with 100 it held
-# 44% of the oracle's return, with 200 52%, docs/results/demo.md) of 50 steps, at 64 px with fast
+# 44% of the oracle's return, with 200 52%, docs/demo.md) of 50 steps, at 64 px with fast
 # rendering: small enough to collect and train in minutes on 2 cores.
 SMALL="image_size=64 episode_length=50 render_quality=fast"
 EPISODES=10

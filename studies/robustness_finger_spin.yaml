@@ -4,7 +4,7 @@ description: "Robustness at CPU scale: lfs, lfs_aug, lfs_jitter, lfs_overlay on 
 # Why this scale: Table 2's (one run near a quarter of an hour on 2 cores), so a run here costs one Table 2
 # run plus the test-domain evaluations of its 3 selected checkpoints (2 domains x 3 x 10 episodes).
 # Why these tasks: walker-stand and finger-spin support video backgrounds (reacher-easy is omitted, as
-# in the paper) and have the cheapest of the suite's SAC oracles (docs/results/oracles.md).
+# in the paper) and have the cheapest of the suite's SAC oracles (docs/oracles.md).
 scale: "84 px, 100 demos, 6 epochs (evaluated every epoch, 10 episodes, top-3 mean; the same 3 checkpoints in each test domain), 3 seeds"
 dataset: dmc_finger_spin
 collect:

@@ -23,7 +23,7 @@ from lfs_lerobot.oracles.factory import make_oracle
 from lfs_lerobot.protocol import FIRST_EVAL_SEED
 
 ENV_STATE = "observation.environment_state"
-BC_STEPS = 10_000  # fewer under-fit the SAC demos (docs/results/oracles.md)
+BC_STEPS = 10_000  # fewer under-fit the SAC demos (docs/oracles.md)
 
 
 @dataclass

@@ -4,7 +4,7 @@ Analytic two-link inverse kinematics gives the joint angles that put the fingert
 a joint-space PD drives the arm there: a = clip(kp * (q_target - q) - kd * qvel). Low gains keep
 the actions smooth, which is what makes its demonstrations clone. Joint-space control, unlike a
 Jacobian-transpose PD on the fingertip, does not saturate into limit cycles near the base.
-The measured comparisons: docs/results/oracles.md.
+The measured comparisons: docs/oracles.md.
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ that shapes them, unless the package ships an actor trained with the same settin
 the policy's deterministic (mean) action. Training checkpoints itself there (`*.training.pt`), so a
 killed training resumes and a preset with more `steps` continues the shorter run. Hyper-parameters
 are SAC's usual ones (Haarnoja et al. 2018). A policy, unlike a planner, is a function of the state,
-so its demonstrations clone (docs/results/planner_oracles.md).
+so its demonstrations clone (docs/planner_oracles.md).
 """
 
 from __future__ import annotations
