@@ -10,8 +10,9 @@ setup: .venv/.setup-done
 demo: setup
 	bash scripts/demo.sh
 
+# Two pytest workers, one per core; a test file stays on one worker (its module fixtures are built once).
 test: setup
-	MUJOCO_GL=$${MUJOCO_GL:-egl} HF_HUB_OFFLINE=1 .venv/bin/pytest -q --durations=15
+	MUJOCO_GL=$${MUJOCO_GL:-egl} HF_HUB_OFFLINE=1 .venv/bin/pytest -q -n 2 --dist loadfile --durations=15
 
 test-fast: setup  # everything but the tests marked slow (CI runs them all: `make test`)
 	MUJOCO_GL=$${MUJOCO_GL:-egl} HF_HUB_OFFLINE=1 .venv/bin/pytest -q -m "not slow"

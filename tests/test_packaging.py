@@ -24,7 +24,8 @@ def test_wheel_ships_the_presets_and_the_sac_actors_and_finds_them(tmp_path):
              "print(json.dumps({'presets': {k: [f, str(preset_dir(k)), preset_names(k)] "
              "for k, f in PRESET_KINDS.items()}, 'actors': str(shipped.ACTORS_DIR), "
              "'manifest': shipped.manifest()}))")
-    env = {**os.environ, "PYTHONPATH": str(site)}
+    # the wheel's files first; the suite's network guard (tests/netguard, on PYTHONPATH) stays on
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), os.environ["PYTHONPATH"]])}
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True, env=env,
                          cwd=tmp_path)
     found = json.loads(out.stdout)
