@@ -18,7 +18,8 @@ frame-stack policies' camera and, with use_state, observation.state), LeRobot's 
 caches and returns only those observation features: the other cameras' videos are never decoded,
 and the other observation and `next.*` columns are neither collated nor sent from the loader's
 workers. LeRobot has no switch for this; the plugin learns the keys where LeRobot's dataset factory
-asks the policy config for its frame offsets (`resolve_delta_timestamps`).
+asks the policy config for its frame offsets (`resolve_delta_timestamps`). `LFS_READ_ALL_FEATURES=1`
+reads every feature, as LeRobot does (for comparison: bench/train_loop.py).
 
 On in `lerobot train` (`frame_cache=true`, the default); for plain `lerobot-train`, set
 `LFS_FRAME_CACHE=1` (the plugin reads it when LeRobot imports it). Cache files live under
@@ -196,7 +197,8 @@ def _resolve_delta_timestamps(cfg, ds_meta):
     """LeRobot's, limited to the observation features the policy config reads (`read_keys`)."""
     global _read_keys
     read_keys = getattr(cfg, "read_keys", None)
-    _read_keys = set(read_keys(ds_meta.features)) if callable(read_keys) else None
+    every = not callable(read_keys) or os.environ.get("LFS_READ_ALL_FEATURES") == "1"
+    _read_keys = None if every else set(read_keys(ds_meta.features))
     deltas = _plain_resolve_delta_timestamps(cfg, ds_meta)
     return None if deltas is None else {k: v for k, v in deltas.items() if _read(k)} or None
 

@@ -123,11 +123,12 @@ def test_default_workers_and_frame_cache_train_exactly_as_the_in_process_decoder
 
     command, steps, files, trained = runs["default"]
     assert command[0] == "LFS_FRAME_CACHE=1" and command[1].startswith("LFS_TRAIN_LOSS=")
-    assert command[2] == "lerobot-train"
+    assert command[2:4] == ["MALLOC_MMAP_MAX_=0", f"MALLOC_TRIM_THRESHOLD_={1 << 40}"]  # heap kept
+    assert command[4] == "lerobot-train"
     assert "--num_workers=2" in command and "--dataloader_multiprocessing_context=fork" in command
     assert len(files) == 1  # the run read its frames from the cache, built for the one video file
     plain_command, plain_steps, plain_files, plain_trained = runs["plain"]
-    assert plain_command[0] == "LFS_FRAME_CACHE=0" and plain_command[2] == "lerobot-train"
+    assert plain_command[0] == "LFS_FRAME_CACHE=0" and plain_command[4] == "lerobot-train"
     assert "--num_workers=0" in plain_command
     assert not any(a.startswith("--dataloader_multiprocessing_context") for a in plain_command)
     assert plain_files == []  # LeRobot's own decoder: no cache built
@@ -276,10 +277,11 @@ def test_frame_cache_false_runs_lerobot_train_on_lerobots_decoder(tiny_reacher_d
     monkeypatch.setenv("LFS_FRAME_CACHE", "1")
     assert main([*base, "frame_cache=false", f"output_dir={tmp_path / 'shell'}"]) == 1
     (on, on_env), (off, off_env), (shell, shell_env) = calls
-    cache = {k: v for k, v in on_env.items() if k != "LFS_TRAIN_LOSS"}  # the loss record is always on
+    always = {"LFS_TRAIN_LOSS", "MALLOC_MMAP_MAX_", "MALLOC_TRIM_THRESHOLD_"}  # loss record, allocator
+    cache = {k: v for k, v in on_env.items() if k not in always}
     assert cache == {"LFS_FRAME_CACHE": "1"} and "--dataloader_multiprocessing_context=fork" in on
     assert "--num_workers=2" in on and "--num_workers=2" in off
-    assert off_env.keys() == {"LFS_TRAIN_LOSS"}
+    assert off_env.keys() == always
     assert not any(a.startswith("--dataloader_multiprocessing_context") for a in off)
     assert shell_env["LFS_FRAME_CACHE"] == "0"
     assert [a for a in shell if "--output_dir" not in a] == [a for a in off if "--output_dir" not in a]

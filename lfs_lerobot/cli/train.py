@@ -375,6 +375,14 @@ def resume_args(plan: TrainPlan) -> list[str] | None:
     return [f"--config_path={config_path}", "--resume=true"]
 
 
+# glibc's allocator for lerobot-train and its loader workers: allocations from the heap, never their own
+# mmap, and freed memory kept. By default every tensor above glibc's mmap threshold (32 MB at most) is
+# mapped on allocation and unmapped on free, so each step's activations and gradients (hundreds of MB at
+# batch 256) fault their pages in afresh: a third of training's CPU time was kernel time
+# (docs/results/speed.md, "Kernel time"). The heap keeps its peak instead; the numbers do not change.
+ALLOCATOR_ENV = {"MALLOC_MMAP_MAX_": "0", "MALLOC_TRIM_THRESHOLD_": str(1 << 40)}
+
+
 def frame_cache_env(on: bool) -> dict[str, str] | None:
     """lerobot-train's environment for `frame_cache=`: off, LFS_FRAME_CACHE=0 where the shell has it on
     (exported for plain lerobot-train), which lerobot-train would otherwise inherit."""
@@ -394,7 +402,7 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
     check_output_dir(plan.output_dir, resume)
     # the frame cache serves the reads; every step's loss is recorded beside the run (train_loss.py)
     env = {**(frame_cache_env(plan.frame_cache) or {}),
-           train_loss.ENV: str((plan.output_dir / train_loss.FILE_NAME).resolve())}
+           train_loss.ENV: str((plan.output_dir / train_loss.FILE_NAME).resolve()), **ALLOCATOR_ENV}
     args = resume_args(plan) if resume else plan.lerobot_train_args()
     if args is None:
         print(f"The run in {plan.output_dir} finished training; evaluating its checkpoints.", flush=True)

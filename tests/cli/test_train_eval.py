@@ -25,8 +25,8 @@ def test_train_then_eval_round_trip(tmp_path, tiny_reacher_dataset, capsys):
     line = next(x for x in printed.splitlines() if x.strip().startswith("LFS_FRAME_CACHE=1 LFS_TRAIN_LOSS="))
     # Copied into a shell, it is the same command, with the frame cache's and the loss record's variables.
     loss_file = (run_dir / "train_loss.jsonl").resolve()
-    assert shlex.split(line) == ["LFS_FRAME_CACHE=1", f"LFS_TRAIN_LOSS={loss_file}", "lerobot-train",
-                                 *expected]
+    assert shlex.split(line) == ["LFS_FRAME_CACHE=1", f"LFS_TRAIN_LOSS={loss_file}", "MALLOC_MMAP_MAX_=0",
+                                 f"MALLOC_TRIM_THRESHOLD_={1 << 40}", "lerobot-train", *expected]
     assert f"--output_dir={run_dir}" in expected
     model = run_dir / "checkpoints" / "last" / "pretrained_model"
     config = json.loads((model / "config.json").read_text())
