@@ -41,11 +41,12 @@ class CollectionPlan:
     action_noise: float = 0.0  # DART: std of Gaussian noise on executed actions; labels stay clean
     root: Path = field(default_factory=Path)
     workers: int = 1
+    repo_id: str = ""  # the LeRobotDataset's id (default local/<preset>); names it, not part of the data
 
     def settings(self) -> dict[str, Any]:
         """What determines the data: two runs with equal settings produce identical datasets. The
         oracle's file location (`path`) is not one: its content is pinned by sha256 (and recorded)."""
-        settings = {k: v for k, v in asdict(self).items() if k not in ("root", "workers")}
+        settings = {k: v for k, v in asdict(self).items() if k not in ("root", "workers", "repo_id")}
         settings["oracle"] = {k: v for k, v in settings["oracle"].items() if k != "path"}
         return settings
 
@@ -231,7 +232,7 @@ def _build_dataset(plan: CollectionPlan, summaries: list[dict[str, Any]], oracle
     building = plan.root.with_name(plan.root.name + ".building")
     shutil.rmtree(building, ignore_errors=True)
     dataset = LeRobotDataset.create(
-        repo_id=f"lfs/{plan.preset}", fps=env_cfg.fps,
+        repo_id=plan.repo_id or f"local/{plan.preset}", fps=env_cfg.fps,
         features=dataset_features(env_cfg, action_names, state_names, env_state_size),
         root=building, robot_type=f"{env_cfg.type}_{env_cfg.task}", use_videos=True,
         streaming_encoding=True,  # frames go straight to the encoder, with no PNG round trip

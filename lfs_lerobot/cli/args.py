@@ -65,6 +65,19 @@ def preset(kind: str) -> Value:
     return Value(f"a {kind} preset", check)
 
 
+def dataset_preset_or_hub_id() -> Value:
+    """`dataset=`: a dataset preset, or a Hub dataset id owner/name (LeRobot's datasets; docs/hub.md)."""
+    def check(text: str) -> None:
+        if "/" not in text:
+            load_preset("dataset", text)  # PresetError names the valid presets
+            return
+        from lfs_lerobot.hub import is_repo_id  # deferred: huggingface_hub, for a repo id only
+
+        if not is_repo_id(text):
+            raise ValueError("not a dataset preset, nor a Hub dataset id owner/name")
+    return Value("a dataset preset, or a Hub dataset id owner/name", check)
+
+
 def existing(what: str = "file or folder") -> Value:
     def check(text: str) -> None:
         path = Path(text).expanduser()
@@ -124,7 +137,9 @@ def new_file(suffix: str) -> Value:
 
 
 def _repo_id(text: str) -> None:
-    if not re.fullmatch(r"[\w.-]+/[\w.-]+", text):
+    from lfs_lerobot.hub import is_repo_id  # deferred, as in dataset_preset_or_hub_id
+
+    if not is_repo_id(text):
         raise ValueError
 
 
@@ -184,7 +199,7 @@ WRITABLE_FOLDER = writable_folder()
 IMAGE_SIZE = integer(MIN_IMAGE_SIZE, MAX_IMAGE_SIZE, " (pixels; LeRobot's video encoder needs at least 25)")
 # What each key accepts, the same in every subcommand unless the command says otherwise (Command.values).
 VALUES: dict[str, Value] = {
-    "dataset": preset("dataset"), "policy": preset("policy"), "robot": preset("robot"),
+    "dataset": dataset_preset_or_hub_id(), "policy": preset("policy"), "robot": preset("robot"),
     "study": preset("study"), "augment": preset("policy"),
     "episodes": integer(1), "workers": integer(1), "seed": integer(0), "steps": integer(1),
     "epochs": integer(1), "batch_size": integer(1), "num_workers": integer(0),

@@ -1,12 +1,14 @@
-"""`lerobot collect dataset=<preset> episodes=N [workers=W] [root=DIR]`."""
+"""`lerobot collect dataset=<preset> episodes=N [workers=W] [root=DIR] [push=true [repo_id=<owner/name>]]`."""
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
 
+from lfs_lerobot import hub
 from lfs_lerobot.cli.args import WRITABLE_FOLDER, Command, as_bool, as_float, as_int
-from lfs_lerobot.cli.resolve import default_root, env_settings
+from lfs_lerobot.cli.args import preset as preset_value
+from lfs_lerobot.cli.resolve import dataset_repo_id, default_root, env_settings
 from lfs_lerobot.presets import PresetError, load_preset
 
 COMMAND = Command(
@@ -27,10 +29,14 @@ COMMAND = Command(
         "action_noise": "std of noise added to executed actions, labels stay the oracle's (DART)",
         "oracle_path": "the oracle's expert file, for a machine that cannot download it (dapg: "
                        "hand_dapg's <task>-v0.pickle; checked against its pinned sha256)",
+        "push": "true: push the dataset to the Hub when it is complete, with LeRobot's "
+                "LeRobotDataset.push_to_hub (needs repo_id= or $HF_USER; docs/hub.md)",
+        "repo_id": "the dataset's Hub id (default: $HF_USER/<folder name>, or local/<folder name>)",
     },
     required=("dataset",),
-    values={"root": WRITABLE_FOLDER},  # the dataset is made there
+    values={"root": WRITABLE_FOLDER, "dataset": preset_value("dataset")},  # made there, from a preset
 )
+
 
 
 def run(values: dict[str, str], passthrough: list[str]) -> int:
@@ -47,6 +53,10 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
             f"teleop={record.get('teleop', 'scripted')} episodes={record.get('episodes', 10)}` "
             "(robot=xarm7 with teleop=keyboard_ee, gamepad or spacemouse on the real arm).")
     options = preset.get("collect", {})
+    push = as_bool(values, "push", False)
+    repo_id = dataset_repo_id(name, values, push)
+    if push:
+        hub.check_can_push(repo_id)
     episodes = as_int(values, "episodes", options.get("episodes", 100))
     if episodes < 1:
         raise PresetError(f"episodes={episodes}: need at least 1 episode.")
@@ -67,6 +77,9 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
         action_noise=as_float(values, "action_noise", options.get("action_noise", 0.0)),
         root=Path(values["root"]) if "root" in values else default_root(name, values),
         workers=as_int(values, "workers", os.cpu_count() or 1),
+        repo_id=repo_id,
     )
-    collect(plan)
+    root = collect(plan)
+    if push:
+        hub.push_dataset(repo_id, root)
     return 0

@@ -1,5 +1,5 @@
-"""`lerobot eval policy=<run dir> [dataset=<preset>] episodes=N [distraction=color_hard|video]
-[viz=FILE.rrd]`, or on the xArm / its twin:
+"""`lerobot eval policy=<run dir | Hub id> [dataset=<preset | Hub id>] episodes=N
+[distraction=color_hard|video] [viz=FILE.rrd]`, or on the xArm / its twin:
 `lerobot eval policy=<run dir> robot=xarm7|xarm7_sim task=reach|pick trials=N`."""
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from lerobot.envs.configs import EnvConfig
 from lerobot.robots.utils import make_robot_from_config
 from safetensors import safe_open
 
+from lfs_lerobot import hub
 from lfs_lerobot.cli.args import Command, Value, as_int, flag_value
 from lfs_lerobot.cli.resolve import resolve_dataset
 from lfs_lerobot.evaluation import env_for_policy
@@ -38,8 +39,10 @@ COMMAND = Command(
     "with robot=, run it for trials= trials on the xArm (robot=xarm7) or its twin (robot=xarm7_sim; "
     "policy=scripted evaluates the twin's scripted demonstrator).",
     keys={
-        "policy": "a run folder of `lerobot train`, or a pretrained_model folder",
-        "dataset": "dataset preset whose recorded env to use (default: the one the policy trained on)",
+        "policy": "a run folder of `lerobot train`, a pretrained_model folder, or a Hub policy id owner/name "
+                  "(huggingface_hub's cache, downloaded unless HF_HUB_OFFLINE=1; docs/hub.md)",
+        "dataset": "dataset preset (or Hub dataset id) whose recorded env to use (default: the one the "
+                   "policy trained on)",
         "root": "dataset folder (with dataset=)",
         "image_size": "with dataset=: select the dataset collected at this frame size",
         "episode_length": "with dataset=: select the dataset collected with this episode length; "
@@ -91,10 +94,23 @@ def checkpoint_problem(model_dir: Path) -> str | None:
     return None
 
 
+def policy_folder(text: str) -> Path:
+    """The folder `policy=` names: a path that exists, else a Hub id's snapshot (downloaded unless
+    offline, as `PreTrainedPolicy.from_pretrained` would), else the path."""
+    path = Path(text).expanduser()
+    if path.exists() or not hub.is_repo_id(text):
+        return path
+    try:
+        return hub.policy_dir(text)
+    except PresetError as error:  # "policy=<id>: <why>."
+        why = str(error).split(": ", 1)[1].rstrip(".")
+        raise ValueError(f"no such folder, and as a Hub id: {why}") from None
+
+
 def _check_policy(text: str) -> None:
     if text == "scripted":
         return
-    path = Path(text).expanduser()
+    path = policy_folder(text)
     model_dir = find_pretrained(path)
     if model_dir is None:
         raise ValueError(f"no trained policy there (no config.json in {path}, {path}/pretrained_model or "
@@ -105,8 +121,8 @@ def _check_policy(text: str) -> None:
                          "the whole pretrained_model folder")
 
 
-COMMAND.values.update(policy=Value("a run folder of `lerobot train`, a pretrained_model folder, or "
-                                   "scripted (robot=xarm7_sim)", _check_policy))
+COMMAND.values.update(policy=Value("a run folder of `lerobot train`, a pretrained_model folder, a Hub "
+                                   "policy id owner/name, or scripted (robot=xarm7_sim)", _check_policy))
 
 
 def pretrained_dir(policy: str) -> Path:
@@ -114,15 +130,19 @@ def pretrained_dir(policy: str) -> Path:
         _check_policy(policy)
     except ValueError as error:
         raise PresetError(f"policy={policy}: {error}.") from None
-    found = find_pretrained(Path(policy).expanduser())
+    found = None if policy == "scripted" else find_pretrained(policy_folder(policy))
     if found is None:
         raise PresetError("policy=scripted is the twin's scripted demonstrator: it has no checkpoint.")
     return found
 
 
 def run_folder(model_dir: Path) -> Path:
-    """<run>/checkpoints/<step>/pretrained_model -> <run>; any other folder -> its parent."""
+    """<run>/checkpoints/<step>/pretrained_model -> <run>; a Hub policy's snapshot in huggingface_hub's
+    cache (.../models--<ns>--<name>/snapshots/<rev>) -> runs/<ns>--<name>, not the cache; any other
+    folder -> its parent."""
     parts = model_dir.resolve().parts
+    if len(parts) >= 3 and parts[-2] == "snapshots" and parts[-3].startswith("models--"):
+        return Path("runs") / parts[-3].removeprefix("models--")
     if "checkpoints" in parts:
         return Path(*parts[: len(parts) - 1 - parts[::-1].index("checkpoints")])
     return model_dir.resolve().parent

@@ -1,10 +1,15 @@
 """`lerobot record robot=<preset> task=reach|pick teleop=<name> episodes=N [root=DIR] [push=false]`.
 
 Wraps `lerobot-record` for the xArm and its twin: the dataset goes to `$HF_LEROBOT_HOME/lfs/xarm_<task>`
-(the `xarm_<task>` dataset preset's folder) unless `root=`; nothing is pushed to the Hub unless
-`push=true`. `episodes=` is the total wanted: when the folder already holds episodes (an interrupted
-or earlier recording) the same command resumes with `--resume=true` and records only the rest, so no
-saved episode is lost. Afterwards `meta/lfs_lerobot.json` records what `lerobot train` needs.
+(the `xarm_<task>` dataset preset's folder) unless `root=`. `episodes=` is the total wanted: when the
+folder already holds episodes (an interrupted or earlier recording) the same command resumes with
+`--resume=true` and records only the rest, so no saved episode is lost. Afterwards
+`meta/lfs_lerobot.json` records what `lerobot train` needs.
+
+Nothing is pushed to the Hub unless `push=true`: then, once `meta/lfs_lerobot.json` is written, the
+dataset goes to `repo_id=` (default `$HF_USER/xarm_<task>`) with LeRobot's `LeRobotDataset.push_to_hub`,
+the call lerobot-record's own `--dataset.push_to_hub=true` makes; lerobot-record would push before that
+file exists, so it always gets `--dataset.push_to_hub=false` (docs/hub.md).
 """
 
 from __future__ import annotations
@@ -13,9 +18,9 @@ import shutil
 from pathlib import Path
 from typing import Any
 
-from lfs_lerobot import dataset_meta
+from lfs_lerobot import dataset_meta, hub
 from lfs_lerobot.cli.args import WRITABLE_FOLDER, Command, as_bool, as_int, one_of
-from lfs_lerobot.cli.resolve import default_root, env_settings
+from lfs_lerobot.cli.resolve import dataset_repo_id, default_root, env_settings
 from lfs_lerobot.dataset_meta import recorded_episodes
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.optional import require_all, robot_packages, teleop_packages
@@ -35,8 +40,9 @@ COMMAND = Command(
         "teleop": f"{', '.join(TELEOPS)} (default: scripted on the twin, keyboard_ee on the arm)",
         "episodes": "total episodes wanted in the dataset (default: the dataset preset's, 10 / 20)",
         "root": "dataset folder (default: $HF_LEROBOT_HOME/lfs/xarm_<task>[-overrides])",
-        "push": "true: push the dataset to the Hub when done (needs repo_id=)",
-        "repo_id": "Hub dataset id with push=true (default lfs/xarm_<task>)",
+        "push": "true: push the dataset to the Hub when done, with LeRobot's LeRobotDataset.push_to_hub "
+                "(needs repo_id= or $HF_USER; docs/hub.md)",
+        "repo_id": "the dataset's Hub id (default: $HF_USER/xarm_<task>[-overrides], or local/...)",
         "image_size": "square frame side in pixels (default: the preset's)",
         "episode_length": "commands per episode (default: the preset's, 50)",
         "reset_time_s": "seconds between episodes to reset the scene (default: the robot preset's)",
@@ -79,7 +85,7 @@ class RecordPlan:
             raise PresetError(f"episodes={self.episodes}: need at least 1 episode.")
         self.root = Path(values["root"]) if "root" in values else default_root(self.dataset, values)
         self.push = as_bool(values, "push", False)
-        self.repo_id = values.get("repo_id", f"lfs/{self.dataset}")
+        self.repo_id = dataset_repo_id(self.dataset, values, self.push)
         robot_preset = load_preset("robot", self.robot)
         self.reset_time_s = float(
             values.get("reset_time_s", robot_preset.get("record", {}).get("reset_time_s", 0))
@@ -107,7 +113,7 @@ class RecordPlan:
             f"--dataset.episode_time_s={self.env['episode_length'] / fps:g}",
             f"--dataset.reset_time_s={self.reset_time_s:g}",
             f"--dataset.num_episodes={self.episodes - (self.existing or 0)}",
-            f"--dataset.push_to_hub={str(self.push).lower()}",
+            "--dataset.push_to_hub=false",  # pushed after meta/lfs_lerobot.json is written (run)
             "--dataset.no_stamp=true",
             "--play_sounds=false",
             "--display_data=false",
@@ -142,6 +148,8 @@ def write_metadata(plan: RecordPlan) -> dict[str, Any]:
 
 def run(values: dict[str, str], passthrough: list[str]) -> int:
     plan = RecordPlan(values)
+    if plan.push:
+        hub.check_can_push(plan.repo_id)
     if plan.existing == 0:  # created, then stopped before the first episode was saved: nothing to keep
         shutil.rmtree(plan.root)
         plan.existing = None
@@ -171,4 +179,6 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
         f"\nDataset at {plan.root}: {len(metadata['episodes'])} episodes. Train on it with:\n  lerobot train "
         f"policy=lfs_aug dataset={plan.dataset}" + (f" root={plan.root}" if "root" in values else "")
     )
+    if plan.push:
+        hub.push_dataset(plan.repo_id, plan.root)
     return 0

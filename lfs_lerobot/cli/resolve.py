@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from lfs_lerobot import hub
 from lfs_lerobot.cli.args import unwritable
 from lfs_lerobot.dataset_meta import METADATA_FILE, read_metadata
 from lfs_lerobot.envs.render_quality import RENDER_QUALITIES
@@ -48,15 +49,25 @@ def default_root(name: str, values: dict[str, str]) -> Path:
     return dataset_dir(f"{name}{suffix}")
 
 
+def dataset_repo_id(name: str, values: dict[str, str], push: bool = False) -> str:
+    """The repo id `lerobot collect` / `lerobot record` give a preset's dataset: `repo_id=`, else
+    `<$HF_USER or local>/<its folder's name>` (hub.repo_id); the folder stays
+    `$HF_LEROBOT_HOME/lfs/<preset>[-overrides]` unless `root=`."""
+    return hub.repo_id(values, default_root(name, values).name, push)
+
+
 @dataclass
 class DatasetRef:
-    name: str
+    name: str  # the dataset preset it was made with
     root: Path
     metadata: dict[str, Any]
+    repo_id: str  # the Hub id given, or dataset_repo_id's
+    from_hub: bool = False  # given as dataset=<owner/name>
 
     @property
-    def repo_id(self) -> str:
-        return f"lfs/{self.name}"
+    def label(self) -> str:
+        """Its part of a run folder's name: the preset, or the Hub dataset's name."""
+        return self.repo_id.split("/")[1] if self.from_hub else self.name
 
 
 def collect_command(name: str, values: dict[str, str]) -> str:
@@ -69,9 +80,41 @@ def collect_command(name: str, values: dict[str, str]) -> str:
     return f"lerobot collect dataset={name}{extra}"
 
 
-def resolve_dataset(values: dict[str, str]) -> DatasetRef:
-    """An existing, complete dataset for `dataset=` (+ `root=`, `image_size=`, `episode_length=`)."""
+def resolve_hub_dataset(values: dict[str, str], ours: bool = True) -> DatasetRef:
+    """`dataset=<owner/name>`: LeRobot's local copy, or the Hub's in LeRobot's cache (hub.dataset_root);
+    `root=`: that folder instead. `ours`: it must be one `lerobot collect` or `lerobot record` made
+    (meta/lfs_lerobot.json says which preset and env), as training and evaluation need."""
     name = values["dataset"]
+    for key in ENV_OVERRIDES:
+        if key in values:
+            raise PresetError(f"{key}= selects a preset's dataset folder; dataset={name} is one dataset "
+                              f"already: leave {key}= out.")
+    root = Path(values["root"]).expanduser() if "root" in values else hub.dataset_root(name)
+    if "root" in values and not (root / "meta" / "info.json").is_file():
+        raise PresetError(f"root={values['root']}: no LeRobot dataset there (no meta/info.json); leave root= "
+                          f"out to use LeRobot's copy of {name}.")
+    metadata = read_metadata(root)
+    if metadata is None and ours:
+        raise PresetError(f"dataset={name}: not a dataset made by `lerobot collect` or `lerobot record` (no "
+                          f"{METADATA_FILE} in {root}), so there is no env to evaluate in; `lerobot viz "
+                          f"dataset={name}` shows any LeRobot dataset.")
+    metadata = metadata or {}
+    preset = metadata.get("preset") or name.split("/")[1]
+    return DatasetRef(preset, root, metadata, repo_id=name, from_hub=True)
+
+
+def dataset_preset(values: dict[str, str]) -> str:
+    """The dataset preset of `dataset=`: itself, or the one a Hub dataset was made with."""
+    name = values["dataset"]
+    return resolve_hub_dataset(values).name if hub.is_repo_id(name) else name
+
+
+def resolve_dataset(values: dict[str, str], ours: bool = True) -> DatasetRef:
+    """An existing, complete dataset for `dataset=` (+ `root=`, `image_size=`, `episode_length=`); a Hub
+    dataset id `owner/name` resolves as LeRobot resolves it (resolve_hub_dataset)."""
+    name = values["dataset"]
+    if "/" in name and hub.is_repo_id(name):
+        return resolve_hub_dataset(values, ours)
     load_preset("dataset", name)  # unknown presets fail here, listing the valid ones
     root = Path(values["root"]) if "root" in values else default_root(name, values)
     metadata = read_metadata(root)
@@ -85,4 +128,4 @@ def resolve_dataset(values: dict[str, str]) -> DatasetRef:
         raise PresetError(
             f"{where} (no {METADATA_FILE}). Make it with: `{collect_command(name, values)}`."
         )
-    return DatasetRef(name, root, metadata)
+    return DatasetRef(name, root, metadata, hub.repo_id({}, default_root(name, values).name, push=False))

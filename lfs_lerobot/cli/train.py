@@ -18,9 +18,10 @@ from typing import Any
 
 from lerobot.configs import PreTrainedConfig
 
-from lfs_lerobot import protocol, train_loss
+from lfs_lerobot import hub, protocol, train_loss
 from lfs_lerobot.cli.args import Command, as_bool, as_float, as_int, as_precision, flag_value
 from lfs_lerobot.cli.resolve import DatasetRef, resolve_dataset
+from lfs_lerobot.cli.resolve import dataset_preset as dataset_preset_of
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.plugin import register_all
 from lfs_lerobot.policies.pretrained.configuration_pretrained import ENCODER_NAMES
@@ -35,7 +36,8 @@ COMMAND = Command(
     "protocol=final evaluates the last checkpoint only, on the same fixed seeds.",
     keys={
         "policy": "policy preset",
-        "dataset": "dataset preset",
+        "dataset": "dataset preset, or a Hub dataset id owner/name made by `lerobot collect` / `record` "
+                   "(LeRobot's copy in $HF_LEROBOT_HOME, downloaded unless HF_HUB_OFFLINE=1; docs/hub.md)",
         "root": "dataset folder (default: $HF_LEROBOT_HOME/lfs/<dataset>[-overrides])",
         "image_size": "select the dataset collected at this frame size",
         "episode_length": "select the dataset collected with this episode length",
@@ -60,6 +62,9 @@ COMMAND = Command(
         "explain": "true: print every value of the run and where it came from, then stop",
         "frame_cache": "true (default): decode each video once, whole, and train on frames read from "
                        "that cache (lfs_lerobot/frame_cache.py; the same frames); false: seek in the video",
+        "push": "true: LeRobot pushes the trained policy to the Hub at the end (--policy.push_to_hub=true; "
+                "needs repo_id= or $HF_USER; docs/hub.md)",
+        "repo_id": "with push=true: the policy's Hub id (default: $HF_USER/<run folder name>)",
         "resume": "true: continue the interrupted run in output_dir from its last checkpoint (LeRobot's "
                   "--resume=true), then evaluate the checkpoints not yet evaluated; the same other keys",
     },
@@ -162,7 +167,7 @@ class RunSettings:
 
     def __init__(self, values: dict[str, str]):
         register_all()  # the policy types' configs, also when called outside `lerobot` (scripts, tests)
-        self.policy_preset, self.dataset_preset = values["policy"], values["dataset"]
+        self.policy_preset, self.dataset_preset = values["policy"], dataset_preset_of(values)
         policy_preset = load_preset("policy", self.policy_preset)
         dataset_preset = load_preset("dataset", self.dataset_preset)
         presets = [(f"policy preset {self.policy_preset}", policy_preset),
@@ -246,9 +251,28 @@ class TrainPlan:
                                                                            for c in cameras]:
                 raise PresetError(f"camera={values['camera']}: the dataset at {self.dataset.root} has "
                                   f"cameras {', '.join(cameras)}; pass one of them.")
-        self.output_dir = Path(values.get("output_dir", f"runs/{values['policy']}{marker}-{self.dataset.name}"
-                                                        f"-seed{self.seed}"))
+        default_dir = f"runs/{values['policy']}{marker}-{self.dataset.label}-seed{self.seed}"
+        self.output_dir = Path(values.get("output_dir", default_dir))
         self.frame_cache = as_bool(values, "frame_cache", True)
+        self.push = as_bool(values, "push", False)
+        if "repo_id" in values and not self.push:
+            raise PresetError("repo_id= names the Hub repo push=true pushes the policy to; add push=true.")
+
+    @property
+    def policy_repo_id(self) -> str | None:
+        """Where LeRobot pushes the policy at the end of training (--policy.repo_id), with push=true."""
+        if not self.push:
+            return None
+        repo_id = hub.repo_id(self.values, self.output_dir.name, push=True)
+        if not hub.is_repo_id(repo_id):
+            raise PresetError(f"push=true: {repo_id} (from the run folder's name) is not a Hub repo id; pass "
+                              "repo_id=<user>/<name>.")
+        return repo_id
+
+    def push_flags(self) -> list[str]:
+        if self.policy_repo_id is None:
+            return ["--policy.push_to_hub=false"]
+        return ["--policy.push_to_hub=true", f"--policy.repo_id={self.policy_repo_id}"]
 
     def env_flags(self) -> list[str]:
         """The evaluation env, rebuilt from the settings the dataset recorded."""
@@ -260,7 +284,7 @@ class TrainPlan:
         args = [f"--policy.type={policy['type'].value}"]
         args += [f"--policy.{k}={flag_value(s.value)}" for k, s in policy.items()
                  if k != "type" and not s.is_default]
-        args += ["--policy.push_to_hub=false", f"--dataset.repo_id={self.dataset.repo_id}",
+        args += [*self.push_flags(), f"--dataset.repo_id={self.dataset.repo_id}",
                  f"--dataset.root={self.dataset.root}"]
         args += self.env_flags() + (protocol.eval_flags(self.protocol.eval_episodes) if self.has_env else [])
         args += [f"--{k}={flag_value(s.value)}" for k, s in self.settings.training.items() if k != "seed"]
@@ -363,6 +387,12 @@ def resume_args(plan: TrainPlan) -> list[str] | None:
     expected = {"steps": plan.schedule.steps, "save_freq": plan.schedule.save_every, "seed": plan.seed,
                 "batch_size": plan.settings.training["batch_size"].value}
     differ = {k: started.get(k) for k, v in expected.items() if started.get(k) != v}
+    policy = started.get("policy") or {}
+    pushed = policy.get("repo_id") if policy.get("push_to_hub") else None  # LeRobot pushes as it says
+    if pushed != plan.policy_repo_id:
+        started_push = f"push=true repo_id={pushed}" if pushed else "push=false"
+        raise PresetError(f"resume=true: the run in {plan.output_dir} was started with {started_push}; "
+                          "resume it with the same push= and repo_id=.")
     if differ:
         raise PresetError(f"resume=true: the run in {plan.output_dir} was started with "
                           + ", ".join(f"{k}={v}" for k, v in differ.items()) + "; these keys give "
@@ -383,6 +413,8 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
         check_output_dir(Path(values["output_dir"]).expanduser(), resume)
     plan = TrainPlan(values)
     check_output_dir(plan.output_dir, resume)
+    if plan.push:
+        hub.check_can_push(plan.policy_repo_id)
     # every step's loss recorded beside the run (train_loss.py); the frame cache serves the reads
     env = {"LFS_FRAME_CACHE": "1"} if plan.frame_cache else {}
     env[train_loss.ENV] = str((plan.output_dir / train_loss.FILE_NAME).resolve())

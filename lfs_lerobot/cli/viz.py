@@ -1,4 +1,4 @@
-"""`lerobot viz dataset=<preset> [episode=K] [save=FILE.rrd | serve=true] [augment=<policy preset>]`, or
+"""`lerobot viz dataset=<preset | Hub id> [episode=K] [save=FILE.rrd | serve=true] [augment=<preset>]`, or
 `lerobot viz dataset=<preset> distraction=color_hard,video [episodes=N] [save=FILE.rrd]` (test domains)."""
 
 from __future__ import annotations
@@ -10,9 +10,12 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from lfs_lerobot import hub
 from lfs_lerobot.cli.args import DISTRACTION, Command, as_bool, as_int, integer, listed
 from lfs_lerobot.cli.resolve import env_settings, resolve_dataset
 from lfs_lerobot.presets import PresetError, load_preset
+
+WEB_PORT, GRPC_PORT = 9090, 9876  # Rerun's defaults
 
 COMMAND = Command(
     name="viz",
@@ -21,14 +24,18 @@ COMMAND = Command(
     "distraction=..., seeded evaluation frames of those test domains beside the clean frame (no data "
     "needed).",
     keys={
-        "dataset": "dataset preset",
+        "dataset": "dataset preset, or a Hub dataset id owner/name: any LeRobot dataset (LeRobot's copy in "
+                   "$HF_LEROBOT_HOME, downloaded unless HF_HUB_OFFLINE=1; docs/hub.md)",
         "root": "dataset folder (default: $HF_LEROBOT_HOME/lfs/<dataset>[-overrides])",
         "image_size": "select the dataset collected at this frame size",
         "episode_length": "select the dataset collected with this episode length",
         "render_quality": "select the dataset collected with this render setting (default or fast)",
         "episode": "episode index (default 0)",
         "save": "write an .rrd file instead of opening a viewer (headless)",
-        "serve": "true: serve over gRPC + web viewer for a remote machine, print the URL",
+        "serve": "true: serve the recording over gRPC with Rerun's web viewer (for a remote machine) and "
+                 "print the viewer's URL; Ctrl-C stops",
+        "web_port": f"with serve=true: the web viewer's port (default {WEB_PORT})",
+        "grpc_port": f"with serve=true: the recording's gRPC port (default {GRPC_PORT})",
         "augment": "policy preset whose training augmentation to preview",
         "seed": "random seed of the augmentation preview (default 0); with distraction=, the first "
                 "episode's seed (default 1000, the evaluation's)",
@@ -37,8 +44,15 @@ COMMAND = Command(
         "episodes": "with distraction=: seeded episodes shown (default 4)",
     },
     required=("dataset",),
-    values={"distraction": listed(DISTRACTION), "episodes": integer(1, 16)},
+    values={"distraction": listed(DISTRACTION), "episodes": integer(1, 16), "web_port": integer(1, 65535),
+            "grpc_port": integer(1, 65535)},
 )
+
+
+def viewer_url(web_port: int, grpc_url: str) -> str:
+    """The web viewer's address with the recording to open (Rerun's `?url=` query; without it the viewer
+    starts empty)."""
+    return f"http://localhost:{web_port}/?url={grpc_url.replace('+', '%2B', 1)}"
 
 
 @contextmanager
@@ -55,9 +69,11 @@ def viewer(values: dict[str, str], application_id: str) -> Iterator:
         return
     stream = rr.RecordingStream(application_id, recording_id=uuid.uuid4())
     if as_bool(values, "serve", False):
-        url = stream.serve_grpc()
-        rr.serve_web_viewer(connect_to=url, open_browser=False)
-        print(f"Serving the recording at {url} (web viewer on http://localhost:9090); Ctrl-C to stop.")
+        web_port = as_int(values, "web_port", WEB_PORT)
+        url = stream.serve_grpc(grpc_port=as_int(values, "grpc_port", GRPC_PORT))
+        rr.serve_web_viewer(web_port=web_port, connect_to=url, open_browser=False)
+        print(f"Serving the recording at {url}; open the web viewer at {viewer_url(web_port, url)} "
+              "(Ctrl-C to stop).", flush=True)
         yield stream
         try:
             while True:
@@ -78,7 +94,8 @@ def show_test_domains(values: dict[str, str]) -> int:
     from lfs_lerobot.protocol import FIRST_EVAL_SEED
     from lfs_lerobot.viz.test_domains import PREVIEW_STEPS, log_test_domains
 
-    env = env_settings(values["dataset"], values)
+    env = (resolve_dataset(values).metadata.get("env") or {}) if hub.is_repo_id(values["dataset"]) else \
+        env_settings(values["dataset"], values)
     if env.get("type") != "lfs_dmc":
         raise PresetError(f"distraction= shows DMControl test domains; dataset {values['dataset']} is "
                           f"{env.get('type')}.")
@@ -97,6 +114,9 @@ def show_test_domains(values: dict[str, str]) -> int:
 
 
 def run(values: dict[str, str], passthrough: list[str]) -> int:
+    for key in ("web_port", "grpc_port"):
+        if key in values and not as_bool(values, "serve", False):
+            raise PresetError(f"{key}= goes with serve=true.")
     if "distraction" in values:
         if "augment" in values or "episode" in values:
             raise PresetError("distraction= shows the test domains of the env, not a dataset episode: "
@@ -109,7 +129,7 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
 
     from lfs_lerobot.viz.dataset import log_augmentation_preview, log_dataset_episode, training_augmentation
 
-    ref = resolve_dataset(values)
+    ref = resolve_dataset(values, ours=False)  # any LeRobot dataset: ours add a summary of the episode
     dataset = LeRobotDataset(ref.repo_id, root=ref.root)
     episode = as_int(values, "episode", 0)
     if not 0 <= episode < dataset.meta.total_episodes:
