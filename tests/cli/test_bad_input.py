@@ -20,7 +20,7 @@ MISSING, A_FILE, A_FOLDER, CHECKPOINT = "<missing>", "<file>", "<folder>", "<che
 
 # key -> wrong values, the same meaning in every subcommand unless BAD_IN overrides it.
 BAD = {
-    "dataset": ["no_such_dataset"], "policy": ["no_such_policy"], "robot": ["no_such_robot"],
+    "dataset": ["no_such_dataset", "a--b/c"], "policy": ["no_such_policy"], "robot": ["no_such_robot"],
     "study": ["no_such_study"], "augment": ["no_such_policy"],
     "episodes": ["ten", "0", "-3", "2.5"], "workers": ["two", "0"], "seed": ["x", "-1"],
     "steps": ["many", "0"], "epochs": ["1.5", "0"], "batch_size": ["big", "0"], "num_workers": ["-1", "a"],
@@ -41,6 +41,7 @@ BAD = {
     "studies": ["no_such_study", "reacher_cpu,nope", "reacher_cpu,"], "study_dirs": [A_FILE, f"{A_FOLDER},"],
     "name": ["a/b", "", ".."], "render_quality": ["best", "FAST"],
     "distraction": ["fog", "Video", "color_hard,video"], "background_dir": [MISSING, A_FILE, A_FOLDER],
+    "web_port": ["0", "70000", "http"], "grpc_port": ["-1", "65536", "grpc"],
 }
 BAD_IN = {
     ("train", "output_dir"): [A_FOLDER, A_FILE],  # train needs a new folder

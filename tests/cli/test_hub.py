@@ -192,7 +192,8 @@ def test_train_on_a_hub_dataset_then_eval_the_policy_by_repo_id(tiny_reacher_dat
     assert "--dataset.repo_id=alice/reacher" in command and f"--dataset.root={snapshot}" in command
     model = tmp_path / "runs" / "lfs_aug-reacher-seed1000" / "checkpoints" / "last" / "pretrained_model"
     train_config = json.loads((model / "train_config.json").read_text())
-    assert train_config["dataset"]["repo_id"] == "alice/reacher" and train_config["policy"]["push_to_hub"] is False
+    assert train_config["dataset"]["repo_id"] == "alice/reacher"
+    assert train_config["policy"]["push_to_hub"] is False
 
     cached = put_in_hub_cache(model, caches["HF_HUB_CACHE"], "alice/reacher_policy")
     assert main(["eval", "policy=alice/reacher_policy", "episodes=1", "device=cpu"]) == 0
