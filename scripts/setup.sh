@@ -21,17 +21,27 @@ find_python() {
 }
 
 # FFmpeg's shared libraries let torchcodec decode the datasets' videos (pyav is the slower fallback);
-# EGL/GL libraries let MuJoCo render headless.
+# EGL/GL libraries let MuJoCo render headless. Headless Chromium runs the web-viewer test
+# (tests/viz/test_web_viewer.py); a distribution without Debian's package skips that test (CI fails it).
 need_apt=()
+want_apt=()
 ldconfig -p | grep -q 'libavutil.so' || need_apt+=(ffmpeg)
 ldconfig -p | grep -q 'libEGL.so.1' || need_apt+=(libegl1 libgl1 libgles2)
-if [ ${#need_apt[@]} -gt 0 ]; then
+command -v chromium-headless-shell >/dev/null 2>&1 || want_apt+=(chromium-headless-shell)
+if [ ${#need_apt[@]} -gt 0 ] || [ ${#want_apt[@]} -gt 0 ]; then
   if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
-    echo "Installing system packages: ${need_apt[*]}"
+    echo "Installing system packages: ${need_apt[*]} ${want_apt[*]}"
     apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_apt[@]}" >/dev/null
+    if [ ${#need_apt[@]} -gt 0 ]; then
+      DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_apt[@]}" >/dev/null
+    fi
+    for pkg in ${want_apt[@]+"${want_apt[@]}"}; do
+      DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$pkg" >/dev/null ||
+        echo "warning: could not install $pkg; the tests that need it are skipped" >&2
+    done
   else
-    echo "warning: missing system packages: ${need_apt[*]} (install them with your package manager)" >&2
+    echo "warning: missing system packages: ${need_apt[*]} ${want_apt[*]} (install them with your package" \
+         "manager)" >&2
   fi
 fi
 
