@@ -130,7 +130,7 @@ def pretrained_dir(policy: str) -> Path:
         _check_policy(policy)
     except ValueError as error:
         raise PresetError(f"policy={policy}: {error}.") from None
-    found = None if policy == "scripted" else find_pretrained(policy_folder(policy))
+    found = find_pretrained(policy_folder(policy))
     if found is None:
         raise PresetError("policy=scripted is the twin's scripted demonstrator: it has no checkpoint.")
     return found

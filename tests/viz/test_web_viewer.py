@@ -21,7 +21,7 @@ import pytest
 from browser import Browser, browser_binary, save
 
 pytestmark = pytest.mark.slow
-TIMEOUT_S = 45  # each wait; the whole test takes about 20-40 s
+TIMEOUT_S = 45  # each wait; the whole test takes about 30-50 s on 2 busy cores
 # The viewer's own handle (index.html keeps it in a local variable): captured from the method its page
 # calls every second, has_panicked, once the viewer's script has loaded.
 HOOK = """(() => {
@@ -99,9 +99,9 @@ def test_web_viewer_draws_the_episodes_camera(tiny_reacher_dataset, dataset, tmp
          f"web_port={web_port}", f"grpc_port={grpc_port}"],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     try:
-        url = printed_url(viz, TIMEOUT_S)
-        assert url == f"http://localhost:{web_port}/?url=rerun%2Bhttp://127.0.0.1:{grpc_port}/proxy"
-        with Browser(1280, 800, binary) as page:
+        with Browser(1280, 800, binary) as page:  # starts while the command loads the dataset
+            url = printed_url(viz, TIMEOUT_S)
+            assert url == f"http://localhost:{web_port}/?url=rerun%2Bhttp://127.0.0.1:{grpc_port}/proxy"
             page.open(url)
             page.wait_for(HOOK, TIMEOUT_S, "the viewer's script loaded")
             # every frame of the episode received (the frame_index timeline spans 0..last)
