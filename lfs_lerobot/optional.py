@@ -1,5 +1,6 @@
-"""Optional hardware packages, checked before anything starts: the camera, teleoperator and robot SDKs
-that only the real xArm cell needs. A missing one is one message with its install command."""
+"""Optional packages, checked before anything starts: the camera, teleoperator and robot SDKs that only
+the real xArm cell needs, and submitit for studies run as jobs. A missing one is one message with its
+install command."""
 
 from __future__ import annotations
 
@@ -16,6 +17,8 @@ PACKAGES = {
                      "pip install 'lerobot_policy_lfs[spacemouse]' (or pip install pyspacemouse; it "
                      "also needs the hidapi system library: sudo apt-get install libhidapi-dev)"),
     "xarm": ("the real xArm (a robot preset of type xarm)", "pip install xarm-python-sdk"),
+    "submitit": ("lerobot study launcher=slurm / launcher=local_jobs",
+                 "pip install 'lerobot_policy_lfs[cluster]' (or pip install submitit)"),
 }
 
 

@@ -57,6 +57,10 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
                                   f"study={name}` first (it resumes, reusing finished runs).")
         studies.append(record)
         scale = f"{name}: {preset.get('scale', preset['description'])}"
+        if record.get("overrides"):  # lerobot study's seeds= / epochs= / image_size= on the command line
+            scale += " (overridden: " + ", ".join(
+                f"{k}={','.join(map(str, v)) if isinstance(v, list) else v}"
+                for k, v in record["overrides"].items()) + ")"
         if record.get("missing"):
             total = len(record["missing"]) + sum(len(runs) for runs in record["results"].values())
             scale += f" (unfinished: {total - len(record['missing'])} of {total} runs so far)"
@@ -94,8 +98,16 @@ DESCRIPTIVE_KEYS = ("description", "scale")  # a study preset's prose: edited fr
 
 def check_record_of(name: str, preset: dict, record: dict, path: Path) -> None:
     """A study.json is the record of study preset `name`: the settings it ran with (its `study`) are the
-    preset's, the prose aside; one of another preset (or of this one before an edit) is refused."""
+    preset's with the record's `overrides` (lerobot study's seeds= / epochs= / image_size=), the prose
+    aside; one of another preset (or of this one before an edit) is refused."""
+    from lfs_lerobot.cli.study import Overrides
+
     ran = record.get("study") if isinstance(record.get("study"), dict) else {}
+    try:
+        preset = Overrides.read(record.get("overrides")).apply(preset)
+    except TypeError:  # not overrides of this project's
+        raise PresetError(f"{path}: its overrides {record.get('overrides')!r} are not lerobot "
+                          "study's.") from None
     for key in sorted((set(ran) | set(preset)) - set(DESCRIPTIVE_KEYS)):
         if ran.get(key) != preset.get(key):
             raise PresetError(

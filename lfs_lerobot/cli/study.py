@@ -1,4 +1,5 @@
-"""`lerobot study study=<preset> [output_dir=DIR]`: policies x seeds on one dataset, as a table.
+"""`lerobot study study=<preset> [output_dir=DIR] [seeds=1,2 epochs=N image_size=N device=D]
+[launcher=local|local_jobs|slurm ...]`: policies x seeds on one dataset, as a table.
 
 Collects the dataset (if needed), trains every policy with every seed through `lerobot train`
 (protocol=paper: the mean of the 3 best evaluations), and writes `study.json` and `study.md`.
@@ -12,19 +13,35 @@ Two optional preset keys widen a study:
   (collected as `<root>-<N>demos`: episode i has seed i, so smaller sets are the first episodes of
   larger ones). `epochs` and `eval_every_epochs` are scaled by max(demos) / N, so every run takes the
   same optimizer steps and is evaluated at the same points: only the amount of data changes.
+
+The scale on the command line (`Overrides`, parsed once here): `seeds=` replaces the preset's seeds,
+`epochs=` its `train: epochs`, `image_size=` its `collect:` / `record:` image size (so another dataset
+variant), `device=` where the runs train and evaluate. A study with a scale override writes to its own
+folder by default, `runs/study-<preset>-epochs<N>-image_size<N>` (seeds and device do not change a
+run, so they keep the folder: seeds=1,2 now and seeds=1,2,3,4,5 later train 3 more runs); and every run
+records the settings it was trained with (`settings` in its protocol.json, and in its attempts file
+while it trains), so a folder's finished or interrupted run of other settings is refused, never reused
+(records from before `settings` existed are checked on their last evaluation's epoch). The overrides
+are written to `<study>/overrides.json` and into study.json, so `lerobot report` reads them back.
+
+Where the runs train: lfs_lerobot/cli/launch.py (`launcher=local`, one after another, the default;
+`local_jobs` and `slurm`: a submitit job per run).
 """
 
 from __future__ import annotations
 
+import copy
 import json
+import shlex
 import shutil
 import statistics
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from lfs_lerobot.cli import collect, record, train
-from lfs_lerobot.cli.args import WRITABLE_FOLDER, Command
+from lfs_lerobot.cli import collect, launch, record, train
+from lfs_lerobot.cli.args import BOOLEAN, WRITABLE_FOLDER, Command, Value, integer, one_of
 from lfs_lerobot.cli.resolve import ENV_OVERRIDES, default_root, resolve_dataset
 from lfs_lerobot.presets import PresetError, load_preset
 from lfs_lerobot.protocol import FIRST_EVAL_SEED, TOP_K, ProtocolConfig, evaluate_in_domain
@@ -42,10 +59,107 @@ COMMAND = Command(
         "output_dir": "study folder (default: runs/study-<preset>)",
         "root": "dataset folder (default: $HF_LEROBOT_HOME/lfs/<dataset>[-overrides])",
         "device": "cpu, cuda or mps",
+        "seeds": "comma-separated training seeds, instead of the preset's (e.g. seeds=1,2)",
+        "epochs": "epochs of every run, instead of the preset's train: epochs (its own output folder)",
+        "image_size": "frame side in pixels of the study's dataset, instead of the preset's collect: / "
+                      "record: image_size (another dataset; its own output folder)",
+        "launcher": "local (one run after another here, the default), local_jobs (a submitit job per run "
+                    "on this machine) or slurm (a SLURM job per run through submitit)",
+        "max_jobs": "jobs at once (local_jobs: default 2; slurm: the array's parallelism)",
+        "wait": "slurm: true (default) waits for the jobs and writes study.json; false returns once they "
+                "are submitted",
+        "slurm_partition": "SLURM partition",
+        "slurm_gpus_per_node": "GPUs per job (with device=cuda)",
+        "slurm_cpus_per_task": "CPU cores per job",
+        "slurm_time_min": f"wall-time limit of a job in minutes (default {launch.DEFAULT_TIME_MIN}; also "
+                          "local_jobs')",
     },
     required=("study",),
-    values={"root": WRITABLE_FOLDER},  # its datasets are collected there (and beside it, per demo count)
+    epilog="A run never trains twice: finished runs are reused, a run whose lock (<run>.lock) is held or "
+           "whose job (<run>.job.json) is queued or running is skipped; `lerobot report "
+           "studies=<preset> study_dirs=<output_dir>` reads the runs finished so far.",
+    values={"root": WRITABLE_FOLDER,  # its datasets are collected there (and beside it, per demo count)
+            "seeds": Value("comma-separated distinct whole numbers >= 0", lambda text: _seeds(text)),
+            "launcher": one_of(*launch.LAUNCHERS), "max_jobs": integer(1), "wait": BOOLEAN,
+            "slurm_partition": Value("a SLURM partition name", lambda text: _partition(text)),
+            "slurm_gpus_per_node": integer(0), "slurm_cpus_per_task": integer(1),
+            "slurm_time_min": integer(1)},
 )
+
+
+def _seeds(text: str) -> list[int]:
+    items = text.split(",")
+    seeds = [int(item) for item in items]  # ValueError: not a whole number
+    if any(s < 0 for s in seeds) or len(set(seeds)) != len(seeds):
+        raise ValueError
+    return seeds
+
+
+def _partition(text: str) -> None:
+    if not text or any(c.isspace() or c in ",=" for c in text):
+        raise ValueError
+
+
+@dataclass(frozen=True)
+class Overrides:
+    """The study's scale on the command line: `seeds=`, `epochs=`, `image_size=` (device= stays a value
+    of the runs, not of the study)."""
+
+    seeds: list[int] | None = None
+    epochs: int | None = None
+    image_size: int | None = None
+
+    @classmethod
+    def of(cls, values: dict[str, str]) -> Overrides:
+        return cls(seeds=_seeds(values["seeds"]) if "seeds" in values else None,
+                   epochs=int(values["epochs"]) if "epochs" in values else None,
+                   image_size=int(values["image_size"]) if "image_size" in values else None)
+
+    @classmethod
+    def read(cls, record: dict[str, Any] | None) -> Overrides:
+        return cls(**(record or {}))
+
+    def record(self) -> dict[str, Any]:
+        return {k: v for k, v in (("seeds", self.seeds), ("epochs", self.epochs),
+                                  ("image_size", self.image_size)) if v is not None}
+
+    def apply(self, study: dict) -> dict:
+        """The preset with these overrides: what the study runs."""
+        study = copy.deepcopy(study)
+        if self.seeds is not None:
+            study["seeds"] = list(self.seeds)
+        if self.epochs is not None:
+            study["train"] = {**study.get("train", {}), "epochs": self.epochs}
+        if self.image_size is not None:
+            section = "record" if "record" in study else "collect"
+            study[section] = {**study.get(section, {}), "image_size": self.image_size}
+        return study
+
+    def folder_suffix(self, preset: dict) -> str:
+        """What names an output folder of another scale than the preset's: the overrides that change
+        what a run is (not seeds), where they differ from the preset."""
+        section = preset.get("record") or preset.get("collect") or {}
+        suffix = ""
+        if self.epochs is not None and self.epochs != preset.get("train", {}).get("epochs"):
+            suffix += f"-epochs{self.epochs}"
+        if self.image_size is not None and self.image_size != section.get("image_size"):
+            suffix += f"-image_size{self.image_size}"
+        return suffix
+
+
+OVERRIDES_FILE = "overrides.json"
+
+
+def default_output_dir(name: str, preset: dict, overrides: Overrides) -> Path:
+    return Path(f"runs/study-{name}{overrides.folder_suffix(preset)}")
+
+
+def study_of(name: str, output_dir: Path | None = None, overrides: Overrides | None = None) -> dict:
+    """Study preset `name` with its overrides: those given, else the ones `output_dir` was run with."""
+    if overrides is None:
+        file = output_dir / OVERRIDES_FILE if output_dir is not None else None
+        overrides = Overrides.read(json.loads(file.read_text())) if file and file.is_file() else Overrides()
+    return overrides.apply(load_preset("study", name))
 
 
 def _strings(section: dict) -> dict[str, str]:
@@ -220,84 +334,235 @@ def run_name(policy: str, seed: int, demos: int | None = None) -> str:
     return f"{policy}-seed{seed}" if demos is None else f"{policy}-{demos}demos-seed{seed}"
 
 
-def finished_record(name: str, output_dir: Path, values: dict[str, str] | None = None) -> dict | None:
-    """What study.json will hold (without its provenance), for the runs finished so far in `output_dir`
-    (none trained here), in the study's order; None when none has. `missing`: the runs still to run."""
-    study = load_preset("study", name)
-    counts = study.get("demos") or [None]
-    results: dict[str, list[dict]] = {}
-    missing = []
-    domains = [d for d in study.get("eval_domains", []) if d != "none"]
-    for seed in study["seeds"]:
-        for demos in counts:
-            for policy in study["policies"]:
-                run_dir = output_dir / run_name(policy, seed, demos)
-                found = [run_dir / "protocol.json", *(run_dir / f"domain_{d}.json" for d in domains)]
-                if not all(f.is_file() for f in found):
-                    missing.append(run_dir.name)
-                    continue
-                run = {**json.loads(found[0].read_text()), "seed": seed}
-                if demos is not None:
-                    run["demos"] = demos
-                if domains:
-                    run["domains"] = {d: json.loads(f.read_text())
-                                      for d, f in zip(domains, found[1:], strict=True)}
-                results.setdefault(policy, []).append(run)
-    if not results:
-        return None
-    data = data_keys(study, values or {})
-    if counts != [None]:
-        root = Path(data["root"]) if "root" in data else default_root(study["dataset"], data)
-        data = {**data, "root": str(demos_root(root, max(counts)))}
-    results = {policy: results[policy] for policy in study["policies"] if policy in results}
-    return {"study": study, "results": results, "missing": missing,
-            "oracle": oracle_on_eval_seeds(study, selection_of(data), output_dir)}
-
-
-def run(values: dict[str, str], passthrough: list[str]) -> int:
-    name = values["study"]
-    study = load_preset("study", name)
-    check_study(name, study)
-    output_dir = Path(values.get("output_dir", f"runs/study-{name}"))
+def datasets_of(study: dict, values: dict[str, str]) -> dict[int | None, dict[str, str]]:
+    """The keys of each of the study's datasets (one per demonstration count), by count (None: one)."""
     base = data_keys(study, values)
-    counts = study.get("demos") or [None]
     data: dict[int | None, dict[str, str]] = {}
-    for demos in counts:  # every dataset first: collection, then the long part
+    for demos in study.get("demos") or [None]:
         data[demos] = dict(base)
         if demos is not None:
             root = Path(values["root"]) if "root" in values else default_root(study["dataset"], base)
             data[demos].update(episodes=str(demos), root=str(demos_root(root, demos)))
-        if not make_dataset(study, data[demos]):
-            raise PresetError(f"Making the dataset of study '{name}' failed.")
-    domains = [d for d in study.get("eval_domains", ["none"]) if d != "none"]
+    return data
+
+
+def largest(data: dict[int | None, dict[str, str]]) -> dict[str, str]:
+    """The selection of the study's largest dataset (its oracle and provenance)."""
+    return selection_of(data[max(data)] if None not in data else data[None])
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of a study, everything a job needs (no preset is read again there): `lerobot train`'s
+    keys, the device, and the test domains to evaluate its selected checkpoints in (with the env)."""
+
+    run_dir: Path
+    args: dict[str, str]
+    policy: str
+    seed: int
+    demos: int | None = None
+    device: str | None = None
+    passthrough: tuple[str, ...] = ()
+    domains: tuple[str, ...] = ()
+    env: dict[str, Any] | None = field(default=None, compare=False)
+    background_dir: str | None = None
+    max_return: float | None = None
+
+
+def plan_runs(study: dict, output_dir: Path, data: dict[int | None, dict[str, str]],
+              values: dict[str, str], passthrough: list[str]) -> list[RunSpec]:
+    """The study's runs, seed-major (a partly finished study already compares the policies)."""
+    counts = study.get("demos") or [None]
+    domains = tuple(d for d in study.get("eval_domains", ["none"]) if d != "none")
     background_dir = str(Path(study["background_dir"]).expanduser().resolve()) \
         if "background_dir" in study else None
     max_return = load_preset("dataset", study["dataset"]).get("eval", {}).get("max_return")
     train_keys = _strings(study.get("train", {}))
-    results: dict[str, list[dict]] = {}
-    for seed in study["seeds"]:  # seed-major: a partly finished study already compares the policies
+    specs = []
+    for seed in study["seeds"]:
         for demos in counts:
             selection = selection_of(data[demos])
             train_args = train_keys if demos is None else demos_schedule(train_keys, demos, max(counts))
             for policy in study["policies"]:
-                run_dir = output_dir / run_name(policy, seed, demos)
-                summary = train_run(run_dir, {**selection, **train_args, "policy": policy, "seed": str(seed)},
-                                    values, passthrough)
-                record = {**summary, "seed": seed, **({} if demos is None else {"demos": demos})}
-                if domains:
-                    env = resolve_dataset(selection).metadata["env"]
-                    record["domains"] = {d: evaluate_in_domain(run_dir, env, d, background_dir, max_return,
-                                                               values.get("device")) for d in domains}
-                results.setdefault(policy, []).append(record)
-    results = {policy: results[policy] for policy in study["policies"]}
+                specs.append(RunSpec(
+                    run_dir=output_dir / run_name(policy, seed, demos),
+                    args={**selection, **train_args, "policy": policy, "seed": str(seed)},
+                    policy=policy, seed=seed, demos=demos, device=values.get("device"),
+                    passthrough=tuple(passthrough), domains=domains, background_dir=background_dir,
+                    max_return=max_return))
+    return specs
+
+
+def record_of(spec: RunSpec) -> dict | None:
+    """The run's record in study.json (its protocol.json, seed, demos, test domains), None if unfinished."""
+    found = [spec.run_dir / "protocol.json", *(spec.run_dir / f"domain_{d}.json" for d in spec.domains)]
+    if not all(f.is_file() for f in found):
+        return None
+    run = {**json.loads(found[0].read_text()), "seed": spec.seed}
+    if spec.demos is not None:
+        run["demos"] = spec.demos
+    if spec.domains:
+        run["domains"] = {d: json.loads(f.read_text()) for d, f in zip(spec.domains, found[1:], strict=True)}
+    return run
+
+
+def results_of(study: dict, specs: list[RunSpec]) -> tuple[dict[str, list[dict]], list[str]]:
+    """The finished runs' records by policy (the study's order), and the names of the others."""
+    results: dict[str, list[dict]] = {}
+    missing = []
+    for spec in specs:
+        run = record_of(spec)
+        if run is None:
+            missing.append(spec.run_dir.name)
+        else:
+            results.setdefault(spec.policy, []).append(run)
+    return {policy: results[policy] for policy in study["policies"] if policy in results}, missing
+
+
+def finished_record(name: str, output_dir: Path, values: dict[str, str] | None = None) -> dict | None:
+    """What study.json will hold (without its provenance), for the runs finished so far in `output_dir`
+    (none trained here), in the study's order, with the overrides that folder was run with; None when
+    none has. `missing`: the runs still to run."""
+    study = study_of(name, output_dir)
+    data = datasets_of(study, values or {})
+    results, missing = results_of(study, plan_runs(study, output_dir, data, values or {}, []))
+    if not results:
+        return None
+    record = {"study": study, "results": results, "missing": missing,
+              "oracle": oracle_on_eval_seeds(study, largest(data), output_dir)}
+    overrides = output_dir / OVERRIDES_FILE
+    if overrides.is_file():
+        record["overrides"] = json.loads(overrides.read_text())
+    return record
+
+
+# The keys of a run that do not change what it learns (where and how fast it runs): left out of the
+# settings a finished run is compared on.
+NOT_SETTINGS = ("root", "output_dir", "resume", "device", "num_workers", "frame_cache")
+
+
+def run_settings(args: dict[str, str]) -> dict[str, str]:
+    return {k: v for k, v in sorted(args.items()) if k not in NOT_SETTINGS}
+
+
+def settings_conflict(run_dir: Path, args: dict[str, str]) -> str | None:
+    """How the run in `run_dir` (finished, or interrupted with its attempts file) was trained otherwise
+    than `args` asks, or None. A record without `settings` (from before they were recorded) is checked
+    on its epochs: its last evaluation falls at the epochs, rounded up to whole evaluation intervals."""
+    for path in (run_dir / "protocol.json", _attempts(run_dir)):
+        if path.is_file():
+            recorded = json.loads(path.read_text())
+            break
+    else:
+        return None
+    wanted = run_settings(args)
+    if "settings" in recorded:
+        had = recorded["settings"]
+        differ = [k for k in sorted(set(had) | set(wanted)) if had.get(k) != wanted.get(k)]
+        return ", ".join(f"{k}={had.get(k, '(unset)')} (now {wanted.get(k, '(unset)')})" for k in differ) \
+            or None
+    evaluations = recorded.get("evaluations") or []
+    if "epochs" not in wanted or "steps" in wanted or not evaluations or not evaluations[-1].get("epoch"):
+        return None
+    last = evaluations[-1]
+    steps_per_epoch = last["step"] / last["epoch"]
+    slack = (len(evaluations) + 1) / steps_per_epoch + 0.01  # the rounding up, and 2 decimals
+    if -0.01 <= last["epoch"] - int(wanted["epochs"]) < slack:
+        return None
+    return f"epochs about {last['epoch']:g} (now {wanted['epochs']})"
+
+
+def check_reuse(specs: list[RunSpec], output_dir: Path) -> None:
+    """Refuses a folder whose runs were trained with other settings than the study's now."""
+    conflicts = [(spec.run_dir.name, why) for spec in specs
+                 if (why := settings_conflict(spec.run_dir, spec.args))]
+    if conflicts:
+        run, why = conflicts[0]
+        raise PresetError(f"output_dir={output_dir}: {len(conflicts)} of its runs were trained with other "
+                          f"settings ({run}: {why}); give this scale its own output_dir= (the default "
+                          "folder names the epochs= and image_size= overrides).")
+
+
+def execute(spec: RunSpec) -> dict | None:
+    """One run, holding its lock: `train_run`, then its test-domain evaluations; its record, or None when
+    another process holds the lock (it trains the run now)."""
+    from filelock import Timeout
+
+    lock = launch.run_lock(spec.run_dir)
+    try:
+        lock.acquire(timeout=0)
+    except Timeout:
+        print(f"{spec.run_dir.name}: skipped, training in another process (its lock "
+              f"{launch.lock_path(spec.run_dir).name} is held).", flush=True)
+        return None
+    try:
+        values = {"device": spec.device} if spec.device else {}
+        train_run(spec.run_dir, spec.args, values, list(spec.passthrough))
+        for domain in spec.domains:
+            evaluate_in_domain(spec.run_dir, spec.env, domain, spec.background_dir, spec.max_return,
+                               spec.device)
+        return record_of(spec)
+    finally:
+        lock.release()
+
+
+def run(values: dict[str, str], passthrough: list[str]) -> int:
+    from dataclasses import replace
+
+    name = values["study"]
+    preset = load_preset("study", name)
+    overrides = Overrides.of(values)
+    study = overrides.apply(preset)
+    check_study(name, study)
+    how = launch.launch_of(values)
+    output_dir = Path(values["output_dir"]) if "output_dir" in values else \
+        default_output_dir(name, preset, overrides)
+    data = datasets_of(study, values)
+    specs = plan_runs(study, output_dir, data, values, passthrough)
+    check_reuse(specs, output_dir)  # before anything is collected or trained
+    output_dir.mkdir(parents=True, exist_ok=True)
+    (output_dir / OVERRIDES_FILE).unlink(missing_ok=True)
+    if overrides.record():
+        (output_dir / OVERRIDES_FILE).write_text(json.dumps(overrides.record(), indent=2))
+    for keys in data.values():  # every dataset first: collection, then the long part
+        if not make_dataset(study, keys):
+            raise PresetError(f"Making the dataset of study '{name}' failed.")
+    if specs[0].domains:
+        envs = {demos: resolve_dataset(selection_of(keys)).metadata["env"] for demos, keys in data.items()}
+        specs = [replace(spec, env=envs[spec.demos]) for spec in specs]
+    oracle = oracle_on_eval_seeds(study, largest(data), output_dir)  # here, before any job
+    report = shlex.join(["lerobot", "report", f"studies={name}", f"study_dirs={output_dir}"])
+    if how.jobs:
+        todo = [spec for spec in specs if record_of(spec) is None]
+        submitted = launch.submit(todo, how, output_dir / "jobs", f"study-{name}", execute)
+        if not how.wait:
+            print(f"\n{len(submitted)} jobs submitted (logs in {output_dir / 'jobs'}). The finished runs so "
+                  f"far: {report}; run this command again once the jobs end to write study.json (it skips "
+                  "queued, running and finished runs).")
+            return 0
+        failed = launch.wait(submitted)
+        if failed:
+            raise PresetError(f"{len(failed)} of the study's jobs failed: {'; '.join(failed)}")
+    else:
+        for spec in specs:
+            execute(spec)
+    for spec in specs:
+        if record_of(spec) is not None:
+            launch.clear_marker(spec.run_dir, None)
+    results, missing = results_of(study, specs)
+    if missing:
+        print(f"\n{len(missing)} of {len(specs)} runs are not finished ({', '.join(missing)}): they train "
+              f"elsewhere. Run this command again once they end to write study.json; the finished runs so "
+              f"far: {report}")
+        return 0
     text = table(study, results)
     (output_dir / "study.md").write_text(text + "\n")
-    largest = selection_of(data[counts[-1]])
-    oracle = oracle_on_eval_seeds(study, largest, output_dir)
     # Each run's protocol.json holds its seeds and checkpoint hashes; the study adds data and versions.
-    provenance = {**dataset_record(resolve_dataset(largest).root), "versions": versions()}
-    (output_dir / "study.json").write_text(json.dumps({"study": study, "provenance": provenance,
-                                                       "results": results, "oracle": oracle}, indent=2))
+    provenance = {**dataset_record(resolve_dataset(largest(data)).root), "versions": versions()}
+    written = {"study": study, "provenance": provenance, "results": results, "oracle": oracle}
+    if overrides.record():
+        written["overrides"] = overrides.record()
+    (output_dir / "study.json").write_text(json.dumps(written, indent=2))
     print("\n" + text + f"\n\n(written to {output_dir / 'study.md'} and study.json)")
     return 0
 
@@ -306,13 +571,15 @@ def train_run(run_dir: Path, args: dict[str, str], values: dict[str, str], passt
     """One run of `lerobot train` (protocol=paper) into `run_dir`, or the finished one's protocol.json.
     An interrupted run continues from its last checkpoint (`resume=true`; one that saved none starts
     over). Its wall time, `wall_s`, adds up its attempts, an interrupted one counted up to the last file
-    it wrote (the work that was kept)."""
+    it wrote (the work that was kept). Its `settings` (the keys that shape what it learns) are recorded
+    in the attempts file and then in protocol.json (`check_reuse`)."""
     report = run_dir / "protocol.json"
     if not report.is_file():
         resumable = train.resume_config(run_dir).is_file()
         earlier = _interrupted_wall_s(run_dir) if resumable else 0.0
         if not resumable:
             shutil.rmtree(run_dir, ignore_errors=True)
+        settings = run_settings(args)
         args = {**args, "output_dir": str(run_dir), "protocol": "paper"}
         if resumable:
             args["resume"] = "true"
@@ -320,13 +587,14 @@ def train_run(run_dir: Path, args: dict[str, str], values: dict[str, str], passt
             args["device"] = values["device"]
         start = time.time()
         run_dir.parent.mkdir(parents=True, exist_ok=True)
-        _attempts(run_dir).write_text(json.dumps({"earlier_s": earlier, "started": start}))
+        _attempts(run_dir).write_text(json.dumps({"earlier_s": earlier, "started": start,
+                                                  "settings": settings}))
         if train.run(args, passthrough) != 0:
             raise PresetError(f"Training {args['policy']} with seed {args['seed']} failed; see the output "
                               "above.")
         summary = json.loads(report.read_text())
         report.write_text(json.dumps({**summary, "wall_s": earlier + time.time() - start,
-                                      "resumed": resumable}, indent=2))
+                                      "resumed": resumable, "settings": settings}, indent=2))
         _attempts(run_dir).unlink()
     return json.loads(report.read_text())
 

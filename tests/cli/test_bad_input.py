@@ -42,6 +42,9 @@ BAD = {
     "studies": ["no_such_study", "reacher_cpu,nope", "reacher_cpu,"], "study_dirs": [A_FILE, f"{A_FOLDER},"],
     "name": ["a/b", "", ".."], "render_quality": ["best", "FAST"],
     "distraction": ["fog", "Video", "color_hard,video"], "background_dir": [MISSING, A_FILE, A_FOLDER],
+    "seeds": ["one", "1,,2", "1,1", "-1", "1.5", "2,"], "launcher": ["ray", "SLURM"],
+    "max_jobs": ["0", "many"], "wait": ["maybe"], "slurm_partition": ["", "gpu queue"],
+    "slurm_gpus_per_node": ["-1", "two"], "slurm_cpus_per_task": ["0", "x"], "slurm_time_min": ["0", "1h"],
 }
 BAD_IN = {
     ("train", "output_dir"): [A_FOLDER, A_FILE],  # train needs a new folder
