@@ -172,7 +172,8 @@ def test_default_loader_yields_the_in_process_decoders_batches_epoch_after_epoch
 ):
     """The loader of the default run (2 persistent forked workers, prefetching, the frame cache) and of
     num_workers=0 frame_cache=false, built as lerobot-train builds them, on the same seed: the same
-    batches, key by key, over 3 epochs (18 batches of 4 from 24 frames)."""
+    batches, key by key, over 3 epochs (18 batches of 4 from 24 frames), the default one holding only
+    the keys the policy reads."""
     from lerobot.utils.utils import cycle
 
     values = {"policy": "lfs_aug", "dataset": "dmc_reacher_easy", "root": str(tiny_reacher_dataset),
@@ -191,9 +192,13 @@ def test_default_loader_yields_the_in_process_decoders_batches_epoch_after_epoch
 
     orders = [batch["index"].tolist() for batch in decoded]
     assert sorted(sum(orders[:6], [])) == list(range(24)) and orders[:6] != orders[6:12]  # reshuffled
+    # the default loader reads only what lfs_aug reads: its camera, the action and the bookkeeping
+    read = {CAMERA, f"{CAMERA}_is_pad"}
     for step, (got, expected) in enumerate(zip(cached, decoded, strict=True)):
-        assert got.keys() == expected.keys()
-        for key, value in expected.items():
+        unread = {k for k in expected if k.startswith(("observation.", "next.")) and k not in read}
+        assert "observation.environment_state" in unread and got.keys() == expected.keys() - unread
+        for key, value in got.items():
+            value = expected[key]
             if isinstance(value, torch.Tensor):
                 assert got[key].dtype == value.dtype and torch.equal(got[key], value), (step, key)
             else:

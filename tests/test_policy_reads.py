@@ -10,7 +10,7 @@ import json
 import pytest
 import torch
 from lerobot.configs.policies import PreTrainedConfig
-from lerobot.datasets import LeRobotDataset, dataset_reader
+from lerobot.datasets import LeRobotDataset, dataset_reader, video_utils
 from lerobot.datasets import factory as dataset_factory
 from lerobot.datasets.dataset_reader import DatasetReader
 from support import dapg_file
@@ -36,13 +36,18 @@ def pen(tmp_path_factory):
 
 @pytest.fixture
 def lerobots_own_reads(tmp_path, monkeypatch):
-    """LeRobot's reads now; the test's `frame_cache.enable()` is undone afterwards."""
+    """LeRobot's own reads now, whatever an earlier test in this process left enabled; the state before
+    is restored afterwards."""
     monkeypatch.setenv("HF_LEROBOT_HOME", str(tmp_path))
+    monkeypatch.delenv("LFS_READ_ALL_FEATURES", raising=False)
     monkeypatch.setattr(frame_cache, "_opened", {})
     monkeypatch.setattr(frame_cache, "_read_keys", None)
     monkeypatch.setattr(dataset_reader, "decode_video_frames", dataset_reader.decode_video_frames)
     monkeypatch.setattr(dataset_factory, "resolve_delta_timestamps", dataset_factory.resolve_delta_timestamps)
     monkeypatch.setattr(DatasetReader, "get_item", DatasetReader.get_item)
+    frame_cache.disable()
+    assert dataset_reader.decode_video_frames is video_utils.decode_video_frames  # LeRobot's decoder
+    assert dataset_factory.resolve_delta_timestamps is frame_cache._plain_resolve_delta_timestamps
     return tmp_path / "lfs" / "frame_cache"
 
 
