@@ -1,5 +1,6 @@
-"""The frozen / finetuned pre-trained encoders (R3M, PVR, MVP): where their published weights are, their
-licenses, and the shared preprocessing (resize 256 -> center crop 224 -> ImageNet mean/std)."""
+"""The built-in pre-trained encoders (R3M, PVR, MVP): where their published weights are, their licenses,
+and their preprocessing (resize 256 -> center crop 224 -> ImageNet mean/std): the registry's `builtin`
+source (registry.py)."""
 
 from __future__ import annotations
 
@@ -11,9 +12,9 @@ from pathlib import Path
 from typing import Any
 
 import torch
-import torch.nn.functional as F
 from torch import nn
 
+from lfs_lerobot.encoders.preprocess import IMAGENET_MEAN, IMAGENET_STD
 from lfs_lerobot.encoders.resnet import (
     MOCO_FORMAT,
     R3M_FORMAT,
@@ -23,12 +24,11 @@ from lfs_lerobot.encoders.resnet import (
     r3m_state_dict,
     resnet50_trunk,
 )
+from lfs_lerobot.encoders.spec import Built, EncoderRef, Preprocessing
 from lfs_lerobot.encoders.vit import MAE_FORMAT, mae_state_dict, mvp_vit_s16
 from lfs_lerobot.encoders.weights import download, load_weights
 from lfs_lerobot.paths import encoder_weights_dir
 
-IMAGENET_MEAN = (0.485, 0.456, 0.406)
-IMAGENET_STD = (0.229, 0.224, 0.225)
 PVR_RELEASE = "https://github.com/sparisi/pvr_habitat/releases/download/models/"
 
 
@@ -115,55 +115,12 @@ def build_backbone(name: str, weights: str | None, load: bool = True) -> nn.Modu
     return nets[0] if len(nets) == 1 else FusedEncoder(nets)
 
 
-class ImagenetPreprocess(nn.Module):
-    """(N, 3, H, W) in [0, 1] -> resize the short side to `resize` (bilinear, antialiased, as torchvision's
-    Resize) -> center crop `crop` -> ImageNet mean/std."""
-
-    def __init__(self, resize: int = 256, crop: int = 224):
-        super().__init__()
-        self.resize, self.crop = resize, crop
-        self.register_buffer("mean", torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1), persistent=False)
-        self.register_buffer("std", torch.tensor(IMAGENET_STD).view(1, 3, 1, 1), persistent=False)
-
-    def forward(self, images: torch.Tensor) -> torch.Tensor:
-        h, w = images.shape[-2:]
-        if min(h, w) != self.resize:
-            scale = self.resize / min(h, w)
-            size = (round(h * scale), round(w * scale))
-            images = F.interpolate(images, size=size, mode="bilinear", align_corners=False, antialias=True)
-        h, w = images.shape[-2:]
-        top, left = (h - self.crop) // 2, (w - self.crop) // 2
-        images = images[..., top : top + self.crop, left : left + self.crop]
-        return (images - self.mean) / self.std
-
-    def identity(self) -> dict[str, Any]:
-        return {"resize": self.resize, "crop": self.crop, "interpolation": "bilinear-antialias",
-                "mean": IMAGENET_MEAN, "std": IMAGENET_STD}
-
-
-class PretrainedEncoder(nn.Module):
-    """Preprocessing + backbone: frames in [0, 1] -> (N, out_dim)."""
-
-    def __init__(self, name: str, weights: str | None, load: bool = True, resize: int = 256, crop: int = 224):
-        super().__init__()
-        if name not in ENCODERS:
-            raise ValueError(f"Unknown encoder '{name}'. Valid: {', '.join(ENCODERS)}.")
-        self.name = name
-        self.preprocess = ImagenetPreprocess(resize, crop)
-        self.backbone = build_backbone(name, weights, load)
-        self.out_dim = self._out_dim(crop)
-
-    def _out_dim(self, crop: int) -> int:
-        if self.name == "mvp":
-            return 384
-        if self.name != "pvr_fused":
-            return 2048
-        # The compressed maps are flattened unpooled: 11 x (crop/16)^2 + 42 x (crop/32)^2 (+ conv5's 2048);
-        # each stride-2 stage (conv1, maxpool, layer2, 3, 4) maps a side n to ceil(n / 2).
-        sides = [crop]
-        for _ in range(5):
-            sides.append((sides[-1] + 1) // 2)
-        return 11 * sides[4] ** 2 + 42 * sides[5] ** 2 + 2048
-
-    def forward(self, images: torch.Tensor) -> torch.Tensor:
-        return self.backbone(self.preprocess(images))
+def builtin_encoder(ref: EncoderRef, weights: str | None, load: bool, feature: str | None,
+                    saved: dict[str, Any] | None) -> Built:
+    """The registry's builder for `pvr`, `pvr_fused`, `mvp`, `r3m`: their published-format files."""
+    spec = ENCODERS[ref.name]
+    info: dict[str, Any] = {"license": spec.license}
+    if load:
+        info["weights_files"] = [str(f) for f in weight_files(ref.name, weights)]
+    prep = Preprocessing(224, 256, IMAGENET_MEAN, IMAGENET_STD, "bilinear")
+    return Built(build_backbone(ref.name, weights, load), prep, None, info)

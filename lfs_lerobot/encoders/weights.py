@@ -35,7 +35,15 @@ def state_sha256(module: nn.Module) -> str:
 
 
 def read_checkpoint(path: Path) -> Any:
-    """torch.load with the weights-only unpickler (plus SAFE_GLOBALS): a file cannot run code."""
+    """A .safetensors file, or torch.load with the weights-only unpickler (plus SAFE_GLOBALS): a file
+    cannot run code."""
+    if Path(path).suffix == ".safetensors":
+        from safetensors.torch import load_file
+
+        try:
+            return load_file(path)
+        except Exception as error:
+            raise WeightFormatError(f"{path}: not a readable safetensors file ({error}).") from error
     try:
         with torch.serialization.safe_globals(SAFE_GLOBALS):
             return torch.load(path, map_location="cpu", weights_only=True)
@@ -44,6 +52,21 @@ def read_checkpoint(path: Path) -> Any:
         raise WeightFormatError(f"{path}: the weights-only loader refused this file ({reason}). Only "
                                 "tensors, containers and plain values are loaded; re-save the state dict "
                                 "alone.") from error
+
+
+# Where training scripts nest the weights (timm's own loader looks in the same places).
+NESTING_KEYS = ("state_dict_ema", "model_ema", "state_dict", "model", "module")
+
+
+def plain_state_dict(checkpoint: Any) -> dict[str, torch.Tensor]:
+    """The state dict in a checkpoint: a dict of tensors as saved by `torch.save(model.state_dict())` or
+    safetensors, or one nested under a training script's key; `module.` (DataParallel) prefixes dropped."""
+    state = checkpoint
+    while isinstance(state, dict) and not any(isinstance(v, torch.Tensor) for v in state.values()):
+        state = next((state[k] for k in NESTING_KEYS if isinstance(state.get(k), dict)), None)
+    if not isinstance(state, dict):
+        return {}
+    return {k.removeprefix("module."): v for k, v in state.items() if isinstance(v, torch.Tensor)}
 
 
 def download(url: str, dest: Path, sha256: str | None) -> Path:

@@ -14,7 +14,9 @@ from torch import nn
 from weight_files import net, write_r3m
 
 from lfs_lerobot.encoders import pretrained
-from lfs_lerobot.encoders.pretrained import ENCODERS, ImagenetPreprocess, PretrainedEncoder
+from lfs_lerobot.encoders.preprocess import ImagenetPreprocess
+from lfs_lerobot.encoders.pretrained import ENCODERS
+from lfs_lerobot.encoders.registry import PretrainedEncoder
 from lfs_lerobot.encoders.weights import WeightFormatError
 from lfs_lerobot.hashing import sha256_file
 from lfs_lerobot.paths import encoder_weights_dir

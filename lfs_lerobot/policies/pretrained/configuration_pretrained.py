@@ -1,11 +1,15 @@
-"""Configs of the pre-trained-representation BC policies (the paper's PVR / MVP / R3M rows and Table 4):
+"""Configs of the pre-trained-representation BC policies (the paper's PVR / MVP / R3M rows and Table 4,
+and any other encoder):
 
-- `pvr`, `mvp`, `r3m`: frozen encoder (eval mode, no gradients), features cached per dataset;
+- `pvr`, `mvp`, `r3m`, and `frozen` with `encoder=` (timm:<model>, hf:<repo or folder>,
+  <module>:<factory>, or a built-in name; lfs_lerobot/encoders/spec.py): frozen encoder (eval mode, no
+  gradients), features cached per dataset;
 - `<name>_ft`: the encoder finetuned with BC, no augmentation;
 - `<name>_ft_aug`: finetuned with random shift (12 px at 256).
 
-Image pipeline: [training, `_ft_aug`: random shift] -> resize 256 -> center crop 224 -> ImageNet mean/std
--> encoder, per frame -> Flare fusion -> BatchNorm1d -> the frame-stack MLP head. Images only, as LfS.
+Image pipeline: [training, `_ft_aug`: random shift] -> resize -> center crop -> mean/std (the encoder's
+own: 256 / 224 / ImageNet for PVR, MVP, R3M) -> encoder, per frame -> Flare fusion -> BatchNorm1d -> the
+frame-stack MLP head. Images only, as LfS.
 """
 
 from __future__ import annotations
@@ -14,30 +18,40 @@ from dataclasses import dataclass
 
 from lerobot.configs import PreTrainedConfig
 
+from lfs_lerobot.encoders.spec import FEATURES, parse_encoder
 from lfs_lerobot.policies.frame_stack.configuration_frame_stack import FrameStackConfig
 
 ENCODER_NAMES = ("pvr", "mvp", "r3m")
+# The policy types (and their _ft / _ft_aug variants) built on a pre-trained encoder; `frozen` takes any.
+PRETRAINED_TYPES = (*ENCODER_NAMES, "frozen")
 
 
 @dataclass
 class PretrainedEncoderConfig(FrameStackConfig):
-    """Shared by the nine types below; not a type itself."""
+    """Shared by the twelve types below; not a type itself."""
 
-    # The pre-trained representation: "pvr", "mvp" or "r3m" (set by each type).
+    # The pre-trained representation (lfs_lerobot/encoders/spec.py): "pvr", "mvp", "r3m" (set by those
+    # types), or for the `frozen` types timm:<model>, hf:<repo id or folder>, <module>:<factory>.
     encoder: str = "r3m"
     # Train the encoder with BC (the `_ft` types) instead of keeping it frozen.
     finetune: bool = False
-    # A local checkpoint in the published format (PVR fused: a folder of its three files); None downloads
-    # it. A policy loaded from its own checkpoint never reads this: model.safetensors holds the encoder.
+    # A local checkpoint in the published format (PVR fused: a folder of its three files; timm, hf and
+    # factories: a state dict); None downloads it (timm, hf: their own cached download). A policy loaded
+    # from its own checkpoint never reads this: model.safetensors holds the encoder.
     encoder_weights: str | None = None
+    # hf: encoders: the feature, pooler_output, cls (first token) or mean (of all tokens); None: the
+    # model's pooler_output where it has one, else cls.
+    encoder_feature: str | None = None
     # Explicit opt-in to an untrained encoder; recorded in config.json.
     random_weights: bool = False
     # PVR: concatenate the layer-3 and layer-4 compressed features with conv5 (6262-d, three files).
     pvr_fused: bool = False
-    # Resize the short side to this many pixels, before the center crop.
-    resize_size: int = 256
-    # Center crop side fed to the encoder (after the resize; ImageNet mean/std follow).
-    crop_size: int = 224
+    # Resize the short side to this many pixels, before the center crop; None: the encoder's own (256
+    # for PVR, MVP, R3M; timm: input size / crop_pct; hf: its preprocessor_config.json).
+    resize_size: int | None = None
+    # Center crop side fed to the encoder (after the resize; its mean/std follow); None: the encoder's
+    # own input size (224 for PVR, MVP, R3M).
+    crop_size: int | None = None
     # Frozen encoders: embed every dataset frame once, train the head on the stored features.
     feature_cache: bool = True
     # Where feature caches live; None: $HF_LEROBOT_HOME/lfs/feature_cache.
@@ -47,15 +61,27 @@ class PretrainedEncoderConfig(FrameStackConfig):
 
     def __post_init__(self):
         super().__post_init__()
-        if self.encoder not in ENCODER_NAMES:
-            raise ValueError(f"Unknown encoder '{self.encoder}'. Valid: {', '.join(ENCODER_NAMES)}.")
+        # An empty encoder (a `frozen` type's default) is refused when the policy is built (need_encoder).
+        ref = parse_encoder(self.encoder) if self.encoder else None
         if self.pvr_fused and self.encoder != "pvr":
             raise ValueError("pvr_fused=true is a PVR option.")
+        hf = ref is not None and ref.source == "hf"
+        if self.encoder_feature is not None and (not hf or self.encoder_feature not in FEATURES):
+            raise ValueError(f"encoder_feature={self.encoder_feature}: an hf: encoder's "
+                             f"{', '.join(FEATURES)}.")
+        if self.random_weights and ref is not None and ref.source == "module":
+            raise ValueError(f"random_weights=true: the weights of {self.encoder} are what its factory "
+                             "builds.")
         if self.augmentation != "none" and not self.finetune:
             raise ValueError("A frozen encoder trains on fixed (cached) features: augmentation needs "
                              "finetune=true.")
-        if self.crop_size > self.resize_size:
+        if self.crop_size and self.resize_size and self.crop_size > self.resize_size:
             raise ValueError(f"crop_size {self.crop_size} exceeds resize_size {self.resize_size}.")
+
+    def need_encoder(self) -> None:
+        if not self.encoder:
+            raise ValueError(f"The {self.type} policy needs an encoder: --policy.encoder=timm:<model>, "
+                             "hf:<repo id or folder>, <module>:<factory>, pvr, mvp or r3m.")
 
     @property
     def encoder_name(self) -> str:
@@ -127,4 +153,24 @@ class R3mFtConfig(R3mConfig):
 @PreTrainedConfig.register_subclass("r3m_ft_aug")
 @dataclass
 class R3mFtAugConfig(R3mFtConfig):
+    augmentation: str = "shift"
+
+
+@PreTrainedConfig.register_subclass("frozen")
+@dataclass
+class FrozenConfig(PretrainedEncoderConfig):
+    """Any encoder, frozen: `--policy.encoder=timm:resnet18` (required)."""
+
+    encoder: str = ""
+
+
+@PreTrainedConfig.register_subclass("frozen_ft")
+@dataclass
+class FrozenFtConfig(FrozenConfig):
+    finetune: bool = True
+
+
+@PreTrainedConfig.register_subclass("frozen_ft_aug")
+@dataclass
+class FrozenFtAugConfig(FrozenFtConfig):
     augmentation: str = "shift"

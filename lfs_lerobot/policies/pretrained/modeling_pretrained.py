@@ -1,23 +1,32 @@
-"""BC policies on pre-trained encoders (PVR, MVP, R3M), frozen or finetuned, on the frame-stack policy
-they share with LfS (Flare fusion, MLP head, eval frame history), with a BatchNorm1d at the head input.
+"""BC policies on pre-trained encoders (PVR, MVP, R3M, or any `encoder=`: lfs_lerobot/encoders/registry.py),
+frozen or finetuned, on the frame-stack policy they share with LfS (Flare fusion, MLP head, eval frame
+history), with a BatchNorm1d at the head input.
 
 Self-contained checkpoints: the encoder is a submodule, so its weights are saved in model.safetensors and
-`from_pretrained` rebuilds the architecture without reading `encoder_weights` (then loads strictly).
+`from_pretrained` rebuilds the architecture without reading `encoder_weights` (then loads strictly); the
+checkpoint's encoder.json keeps the encoder's record (identity, preprocessing, an hf model's config),
+read back on loading.
 """
 
 from __future__ import annotations
 
+import json
 import logging
+import os
 import sys
 from contextvars import ContextVar
 from pathlib import Path
+from typing import Any
 
 import torch
 
-from lfs_lerobot.encoders.pretrained import PretrainedEncoder
-from lfs_lerobot.encoders.weights import state_sha256
+from lfs_lerobot.encoders.registry import PretrainedEncoder
+from lfs_lerobot.encoders.spec import RECORD_FILE, read_record
 from lfs_lerobot.policies.frame_stack.modeling_frame_stack import FrameStackPolicy
 from lfs_lerobot.policies.pretrained.configuration_pretrained import (
+    FrozenConfig,
+    FrozenFtAugConfig,
+    FrozenFtConfig,
     MvpConfig,
     MvpFtAugConfig,
     MvpFtConfig,
@@ -32,7 +41,8 @@ from lfs_lerobot.policies.pretrained.configuration_pretrained import (
 from lfs_lerobot.policies.pretrained.feature_cache import FeatureCache, load_or_build
 
 ENCODE_CHUNK = 64  # frames per frozen forward: bounds activation memory at batch 256 x 3 frames
-_FROM_CHECKPOINT: ContextVar[bool] = ContextVar("lfs_from_checkpoint", default=False)
+# The checkpoint `from_pretrained` is loading (its folder or Hub id), None when building a new policy.
+_FROM_CHECKPOINT: ContextVar[str | None] = ContextVar("lfs_from_checkpoint", default=None)
 
 
 def _shout(message: str) -> None:
@@ -46,13 +56,19 @@ class PretrainedEncoderPolicy(FrameStackPolicy):
 
     def __init__(self, config: PretrainedEncoderConfig, dataset_stats=None, dataset_meta=None, **kwargs):
         super().__init__(config)
-        from_checkpoint = _FROM_CHECKPOINT.get()
+        config.need_encoder()
+        checkpoint = _FROM_CHECKPOINT.get()
         if config.random_weights:
             _shout(f"random_weights=true: the {config.encoder_name} encoder is randomly initialised, not "
                    "pre-trained (recorded as random_weights=true in config.json).")
         self.encoder = PretrainedEncoder(config.encoder_name, config.encoder_weights,
-                                         load=not (config.random_weights or from_checkpoint),
-                                         resize=config.resize_size, crop=config.crop_size)
+                                         load=not (config.random_weights or checkpoint),
+                                         resize=config.resize_size, crop=config.crop_size,
+                                         feature=config.encoder_feature,
+                                         saved=_saved_record(checkpoint) if checkpoint else None,
+                                         from_checkpoint=checkpoint is not None)
+        if checkpoint and self.encoder.record.get("random_weights") is None:
+            self.encoder.record["random_weights"] = config.random_weights
         if not config.finetune:
             # Every encoder tensor, MVP's final LayerNorm included (MVP's own PPO trained that norm).
             self.encoder.requires_grad_(False)
@@ -64,11 +80,15 @@ class PretrainedEncoderPolicy(FrameStackPolicy):
     @classmethod
     def from_pretrained(cls, pretrained_name_or_path, *, strict: bool = True, **kwargs):
         """Strict by default: a checkpoint missing encoder keys must fail, not leave a random encoder."""
-        token = _FROM_CHECKPOINT.set(True)
+        token = _FROM_CHECKPOINT.set(str(pretrained_name_or_path))
         try:
             return super().from_pretrained(pretrained_name_or_path, strict=strict, **kwargs)
         finally:
             _FROM_CHECKPOINT.reset(token)
+
+    def _save_pretrained(self, save_directory: Path, *args, **kwargs) -> None:
+        super()._save_pretrained(save_directory, *args, **kwargs)
+        (Path(save_directory) / RECORD_FILE).write_text(json.dumps(self.encoder.record, indent=2))
 
     def train(self, mode: bool = True):
         super().train(mode)
@@ -100,12 +120,39 @@ class PretrainedEncoderPolicy(FrameStackPolicy):
                 raise RuntimeError("feature_cache=true needs the dataset's metadata (LeRobot's make_policy "
                                    "with ds_meta) to embed its frames; or set feature_cache=false.")
             cfg = self.config
-            identity = {"encoder": cfg.encoder_name, "weights_sha256": state_sha256(self.encoder.backbone),
-                        "preprocessing": self.encoder.preprocess.identity()}
+            identity = self.encoder.cache_identity()
             cache_dir = Path(cfg.feature_cache_dir).expanduser() if cfg.feature_cache_dir else None
             self._cache = load_or_build(meta, self.camera_key, self.encoder, identity, cache_dir,
                                         cfg.feature_cache_batch_size, side=self.side)
         return self._cache
+
+
+def _saved_record(checkpoint: str) -> dict[str, Any] | None:
+    """The encoder record of the checkpoint being loaded: a local folder's encoder.json, or the Hub
+    repo's; None for checkpoints made before records were written."""
+    if os.path.isdir(checkpoint):
+        return read_record(checkpoint)
+    try:
+        from huggingface_hub import hf_hub_download
+
+        return read_record(Path(hf_hub_download(checkpoint, RECORD_FILE)).parent)
+    except Exception:  # no record there (an older checkpoint), or the Hub is out of reach
+        return None
+
+
+class FrozenPolicy(PretrainedEncoderPolicy):
+    config_class = FrozenConfig
+    name = "frozen"
+
+
+class FrozenFtPolicy(PretrainedEncoderPolicy):
+    config_class = FrozenFtConfig
+    name = "frozen_ft"
+
+
+class FrozenFtAugPolicy(PretrainedEncoderPolicy):
+    config_class = FrozenFtAugConfig
+    name = "frozen_ft_aug"
 
 
 class PvrPolicy(PretrainedEncoderPolicy):
