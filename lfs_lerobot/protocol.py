@@ -35,7 +35,14 @@ from typing import Any
 
 from lfs_lerobot import train_loss
 from lfs_lerobot.evaluation import Evaluator, env_for_policy, parallel_envs
-from lfs_lerobot.provenance import checkpoint_sha256, provenance, test_domain, trained_on, trained_precision
+from lfs_lerobot.provenance import (
+    checkpoint_sha256,
+    encoder_record,
+    provenance,
+    test_domain,
+    trained_on,
+    trained_precision,
+)
 
 # Seed of the first evaluation episode: LeRobot's default seed, and past every collection seed.
 FIRST_EVAL_SEED = 1000
@@ -208,7 +215,7 @@ def run_protocol(run_dir: Path, env: dict[str, Any], plan: Schedule, config: Pro
     seeds = list(range(FIRST_EVAL_SEED, FIRST_EVAL_SEED + config.eval_episodes))
     last = checkpoints(run_dir)[-1]
     summary["provenance"] = {**provenance(seeds, dataset_root=trained_on(last), domain=test_domain(env)),
-                             "precision": trained_precision(last)}
+                             "precision": trained_precision(last), **encoder_record(last)}
     (run_dir / "protocol.json").write_text(json.dumps(summary, indent=2))
     print("\n" + report(summary) + f"\n(written to {run_dir / 'protocol.json'})")
     return summary
@@ -234,8 +241,9 @@ def evaluate_in_domain(run_dir: Path, env: dict[str, Any], distraction: str,
     epochs = {r["step"]: r["epoch"] for r in chosen}  # the clean record's epochs (1.0 above is a placeholder)
     summary = summarize([{**r, "epoch": epochs[r["step"]]} for r in results], clean["metric"], max_return)
     seeds = list(range(FIRST_EVAL_SEED, FIRST_EVAL_SEED + episodes))
-    summary["provenance"] = provenance(seeds, dataset_root=trained_on(checkpoints(run_dir)[-1]),
-                                       domain=test_domain(domain_env))
+    last = checkpoints(run_dir)[-1]
+    summary["provenance"] = {**provenance(seeds, dataset_root=trained_on(last),
+                                          domain=test_domain(domain_env)), **encoder_record(last)}
     summary["wall_s"] = time.time() - start
     written.write_text(json.dumps(summary, indent=2))
     return summary

@@ -1,7 +1,8 @@
 """What every evaluation result records about how it was made, so a number can be traced and redone:
 the evaluation seeds, the test domain (`distraction`, and `background_dir` for video), the checkpoint's
-hash, the training dataset's content fingerprint, and the versions of lfs-lerobot, LeRobot, torch,
-MuJoCo and dm_control."""
+hash, the training dataset's content fingerprint, the pre-trained encoder (its name, source, weights
+hash, license: the checkpoint's encoder.json), and the versions of lfs-lerobot, LeRobot, torch, MuJoCo
+and dm_control."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from lfs_lerobot.encoders.spec import read_record
 from lfs_lerobot.fingerprint import dataset_fingerprint
 from lfs_lerobot.hashing import sha256_file
 
@@ -51,6 +53,12 @@ def trained_precision(model_dir: Path) -> str:
     return "bf16" if config.is_file() and json.loads(config.read_text()).get("use_amp") else "fp32"
 
 
+def encoder_record(model_dir: Path | None) -> dict[str, Any]:
+    """{"encoder": the checkpoint's encoder record} for a policy on a pre-trained encoder, else {}."""
+    record = read_record(model_dir) if model_dir is not None else None
+    return {"encoder": record} if record else {}
+
+
 def dataset_record(root: Path | None) -> dict[str, Any]:
     if root is None:
         return {"dataset_root": None, "dataset_fingerprint": None}
@@ -72,7 +80,8 @@ def provenance(eval_seeds: list[int] | None, model_dir: Path | None = None,
     the evaluation env (default: no distraction)."""
     record: dict[str, Any] = {"eval_seeds": eval_seeds, **(domain or {"distraction": "none"})}
     if model_dir is not None:
-        record.update(checkpoint=str(model_dir), checkpoint_sha256=checkpoint_sha256(model_dir))
+        record.update(checkpoint=str(model_dir), checkpoint_sha256=checkpoint_sha256(model_dir),
+                      **encoder_record(model_dir))
         dataset_root = dataset_root or trained_on(model_dir)
     return {**record, **dataset_record(dataset_root), "versions": versions()}
 

@@ -68,6 +68,30 @@ def metric_scale(metric: str) -> float:
     return 100.0 if metric == "success" else 1.0  # success rates are shown in percent, as the paper
 
 
+def encoder_note(runs: list[dict[str, Any]]) -> str | None:
+    """The pre-trained encoder of a policy's runs, from their provenance (the checkpoint's encoder.json):
+    its name, its weights' sha256 (first 12 digits; random ones said so) and license, where known."""
+    record = next((r["provenance"]["encoder"] for r in runs if (r.get("provenance") or {}).get("encoder")),
+                  None)
+    if not record:
+        return None
+    sha = record.get("weights_sha256")
+    weights = ("random weights" if record.get("random_weights") else "weights") + \
+        (f" sha256 {sha[:12]}" if sha else " unknown")
+    return f"{record.get('encoder')}; {weights}; license: {record.get('license') or 'unknown'}"
+
+
+def policy_labels(studies: list[dict[str, Any]]) -> dict[str, str]:
+    """policy -> its row label: the policy, and its encoder's note where it has one."""
+    labels: dict[str, str] = {}
+    for study in studies:
+        for policy, runs in study["results"].items():
+            note = encoder_note(runs)
+            if note and policy not in labels:
+                labels[policy] = f"{policy} ({note})"
+    return labels
+
+
 def _fmt(mean: float, low: float, high: float, digits: int = 1) -> str:
     if math.isnan(low):
         return f"{mean:.{digits}f}"
@@ -92,6 +116,12 @@ def task_rows(study: dict[str, Any]) -> dict[str, Any]:
             "losses": [[(e["epoch"], e["train_loss"]) for e in r["evaluations"] if "train_loss" in e]
                        for r in runs],
         }
+    row["others"] = {}
+    for policy, runs in results.items():  # beside lfs / lfs_aug: pre-trained encoders, other presets
+        if policy not in POLICIES:
+            values = [r["top_k_mean"] * scale for r in runs]
+            row["others"][policy] = {"values": values, "interval": mean_interval(values) if values else None,
+                                     "label": policy + (f" ({n})" if (n := encoder_note(runs)) else "")}
     control, treated = (row["policies"][p]["values"] for p in POLICIES)
     row["difference"] = difference_interval(treated, control) if treated and control else None
     oracle = study.get("oracle")
@@ -133,7 +163,21 @@ def table(rows: list[dict[str, Any]], scale_note: str) -> str:
         "Paper columns: Table 2 of the paper (100 demos, 100 epochs, 5 seeds, GPU). "
         f"This table: {scale_note}",
     ]
-    return "\n".join(lines)
+    return "\n".join(lines + _other_policies(rows))
+
+
+def _other_policies(rows: list[dict[str, Any]]) -> list[str]:
+    """The studies' other policies (pre-trained encoders with their name, weights hash and license)."""
+    others = [(row, policy, cell) for row in rows for policy, cell in row.get("others", {}).items()]
+    if not others:
+        return []
+    lines = ["", "Other policies of these studies (a pre-trained encoder: its name; the sha256 of its "
+             "weights as trained from; its license):", "", "| task | policy | mean [95% CI] | seeds |",
+             "|---|---|---|---|"]
+    for row, _, cell in others:
+        lines.append(f"| {row['task']} | {cell['label']} | "
+                     f"{_fmt(*cell['interval']) if cell['interval'] else '-'} | {len(cell['values'])} |")
+    return lines
 
 
 def _band(ax, curves: list[list[tuple[float, float]]], label: str) -> None:
@@ -323,7 +367,7 @@ def robustness_rows(studies: list[dict[str, Any]], max_return: float = 1000.0) -
                           for p, by_domain in values[task].items()}
     pooled = {p: {d: pool_tasks([by_policy.get(p, {}).get(d, []) for by_policy in values.values()])
                   for d in domains} for p in policies}
-    return {"domains": domains, "policies": policies,
+    return {"domains": domains, "policies": policies, "labels": policy_labels(studies),
             "pooled": {p: _intervals(by_domain) for p, by_domain in pooled.items()},
             "per_task": per_task, "floor": floors(studies, max_return)}
 
@@ -333,8 +377,9 @@ def robustness_table(rows: dict[str, Any], tasks: list[str], scale_note: str) ->
     tested = [d for d in domains if d in PAPER_TABLE3]
     head = ["policy", *(DOMAIN_NAMES.get(d, d) for d in domains), *(f"paper {d}" for d in tested), "runs"]
     lines = ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
+    labels = rows.get("labels", {})
     for policy in rows["policies"]:
-        cells = [policy]
+        cells = [labels.get(policy, policy)]
         for d in domains:
             interval = rows["pooled"][policy][d]["interval"]
             cells.append(_fmt(*interval) if interval else "-")
@@ -366,7 +411,8 @@ def robustness_table(rows: dict[str, Any], tasks: list[str], scale_note: str) ->
     ]
     for task in tasks:
         for policy, by_domain in rows["per_task"][task].items():
-            lines.append(f"| {task} | {policy} | " + " | ".join(_fmt(*by_domain[d]) for d in domains) + " |")
+            cells = " | ".join(_fmt(*by_domain[d]) for d in domains)
+            lines.append(f"| {task} | {labels.get(policy, policy)} | {cells} |")
         lines += _floor_line(task, _floor_of(floor, task), len(domains))
     return "\n".join(lines)
 
@@ -469,7 +515,8 @@ def data_efficiency_rows(studies: list[dict[str, Any]], max_return: float = 1000
                 per_task[task][policy][run["demos"]].append(normalized(run, "none", max_return))
     pooled = {p: {n: pool_tasks([by_policy.get(p, {}).get(n, []) for by_policy in per_task.values()])
                   for n in counts} for p in policies}
-    return {"demos": counts, "policies": policies, "pooled": {p: _intervals(v) for p, v in pooled.items()},
+    return {"demos": counts, "policies": policies, "labels": policy_labels(studies),
+            "pooled": {p: _intervals(v) for p, v in pooled.items()},
             "per_task": {t: {p: _intervals(v) for p, v in by_policy.items()}
                          for t, by_policy in per_task.items()},
             "floor": floors(studies, max_return)}
@@ -484,11 +531,11 @@ def data_efficiency_table(rows: dict[str, Any], scale_note: str) -> str:
     lines = ["| task | policy | " + " | ".join(f"{n} demos" for n in counts) + " |",
              "|---|---|" + "---|" * len(counts)]
     groups = [("all tasks", rows["pooled"]), *rows["per_task"].items()]
-    floor = rows["floor"]
+    floor, labels = rows["floor"], rows.get("labels", {})
     for task, by_policy in groups:
         for policy, by_count in by_policy.items():
             cells = [_fmt(*by_count[n]["interval"]) if by_count[n]["interval"] else "-" for n in counts]
-            lines.append(f"| {task} | {policy} | " + " | ".join(cells) + " |")
+            lines.append(f"| {task} | {labels.get(policy, policy)} | " + " | ".join(cells) + " |")
         lines += _floor_line(task, _floor_of(floor, task), len(counts))
     lines += [
         "",

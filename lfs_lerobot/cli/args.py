@@ -167,6 +167,12 @@ def _distraction(text: str) -> None:
         raise ValueError
 
 
+def _encoder(text: str) -> None:
+    from lfs_lerobot.encoders.registry import check_spec  # deferred: timm, torch (seconds)
+
+    check_spec(text)  # EncoderError (a ValueError) says what is wrong
+
+
 def _background_dir(text: str) -> None:
     from lfs_lerobot.envs.distraction import background_problem
 
@@ -203,6 +209,9 @@ VALUES: dict[str, Value] = {
     "render_quality": Value("a render setting (default or fast)", _render_quality),
     "distraction": DISTRACTION,
     "background_dir": Value("a folder of videos or images", _background_dir),
+    "encoder": Value("pvr, mvp, r3m, timm:<model>, hf:<repo id or folder>, <module>:<factory> or "
+                     "<file.py>:<factory>", _encoder),
+    "encoder_feature": one_of("pooler_output", "cls", "mean"),
 }
 
 

@@ -25,6 +25,7 @@ from typing import Any
 
 from lfs_lerobot.cli import collect, record, train
 from lfs_lerobot.cli.args import WRITABLE_FOLDER, Command
+from lfs_lerobot.cli.entries import check_entries, entry_args, folder_of
 from lfs_lerobot.cli.resolve import ENV_OVERRIDES, default_root, resolve_dataset
 from lfs_lerobot.presets import PresetError, load_preset
 from lfs_lerobot.protocol import FIRST_EVAL_SEED, TOP_K, ProtocolConfig, evaluate_in_domain
@@ -87,8 +88,7 @@ def check_study(name: str, study: dict) -> None:
         if key not in study:
             raise PresetError(f"Study preset '{name}' has no `{key}:`.")
     load_preset("dataset", study["dataset"])
-    for policy in study["policies"]:
-        load_preset("policy", policy)
+    check_entries(name, study["policies"])  # presets, or encoders (timm:resnet18), with their own keys
     if not study["seeds"] or not all(isinstance(s, int) and s >= 0 for s in study["seeds"]):
         raise PresetError(f"Study preset '{name}': seeds must be whole numbers >= 0, got {study['seeds']}.")
     from lfs_lerobot.envs.distraction import DISTRACTIONS, background_problem
@@ -231,7 +231,7 @@ def finished_record(name: str, output_dir: Path, values: dict[str, str] | None =
     for seed in study["seeds"]:
         for demos in counts:
             for policy in study["policies"]:
-                run_dir = output_dir / run_name(policy, seed, demos)
+                run_dir = output_dir / run_name(folder_of(policy), seed, demos)
                 found = [run_dir / "protocol.json", *(run_dir / f"domain_{d}.json" for d in domains)]
                 if not all(f.is_file() for f in found):
                     missing.append(run_dir.name)
@@ -280,9 +280,9 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
             selection = selection_of(data[demos])
             train_args = train_keys if demos is None else demos_schedule(train_keys, demos, max(counts))
             for policy in study["policies"]:
-                run_dir = output_dir / run_name(policy, seed, demos)
-                summary = train_run(run_dir, {**selection, **train_args, "policy": policy, "seed": str(seed)},
-                                    values, passthrough)
+                run_dir = output_dir / run_name(folder_of(policy), seed, demos)
+                args = {**selection, **entry_args(policy, train_args), "seed": str(seed)}
+                summary = train_run(run_dir, args, values, passthrough)
                 record = {**summary, "seed": seed, **({} if demos is None else {"demos": demos})}
                 if domains:
                     env = resolve_dataset(selection).metadata["env"]

@@ -22,9 +22,10 @@ from lerobot.configs import PreTrainedConfig
 from lfs_lerobot import protocol, train_loss
 from lfs_lerobot.cli.args import Command, as_bool, as_float, as_int, as_precision, flag_value
 from lfs_lerobot.cli.resolve import DatasetRef, resolve_dataset
+from lfs_lerobot.encoders.spec import absolute, parse_encoder
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.plugin import register_all
-from lfs_lerobot.policies.pretrained.configuration_pretrained import ENCODER_NAMES
+from lfs_lerobot.policies.pretrained.configuration_pretrained import PRETRAINED_TYPES
 from lfs_lerobot.presets import PresetError, load_preset
 from lfs_lerobot.protocol import ProtocolConfig, Schedule
 
@@ -55,8 +56,13 @@ COMMAND = Command(
         "protocol": "paper (evaluate every eval_every_epochs, top-3 mean) or final (once, at the end)",
         "eval_every_epochs": "epochs between evaluations, with protocol=paper",
         "eval_episodes": "episodes per evaluation",
+        "encoder": "policy=frozen / frozen_ft / frozen_ft_aug: the encoder, timm:<model>, hf:<repo id or "
+                   "folder> (the hf extra), <module>:<factory> or <file.py>:<factory> "
+                   "(docs/benchmark_your_representation.md), or pvr, mvp, r3m",
+        "encoder_feature": "hf: encoders: pooler_output (default where the model has one), cls or mean",
         "encoder_weights": "pre-trained encoders: the checkpoint in its published format (PVR fused: a "
-                           "folder of its files; default: download the published file)",
+                           "folder of its files; timm, hf, factories: a state dict; default: download the "
+                           "published file, timm's or the Hub's weights)",
         "random_weights": "pre-trained encoders: true runs with a random encoder (marked in config.json)",
         "explain": "true: print every value of the run and where it came from, then stop",
         "frame_cache": "true (default): decode each video once, whole, and train on frames read from "
@@ -127,16 +133,31 @@ def defaults(config_class: type, own_fields_only: bool = False) -> dict[str, Any
     return values
 
 
+ENCODER_KEYS = ("encoder", "encoder_feature", "encoder_weights", "random_weights")
+
+
+def is_pretrained_type(policy_type: str) -> bool:
+    return policy_type.split("_")[0] in PRETRAINED_TYPES
+
+
 def encoder_overrides(policy_type: str, values: dict[str, str]) -> dict[str, object]:
-    """`encoder_weights=` / `random_weights=` as policy fields, for the pre-trained-encoder types only."""
-    wanted = [key for key in ("encoder_weights", "random_weights") if key in values]
+    """`encoder=` / `encoder_feature=` / `encoder_weights=` / `random_weights=` as policy fields, for the
+    pre-trained-encoder types only (`encoder=`: the `frozen` types')."""
+    wanted = [key for key in ENCODER_KEYS if key in values]
     if not wanted:
         return {}
-    if policy_type.split("_")[0] not in ENCODER_NAMES:
+    if not is_pretrained_type(policy_type):
         raise PresetError(f"{' and '.join(wanted)} apply to pre-trained-encoder policies "
-                          f"({', '.join(ENCODER_NAMES)} and their _ft / _ft_aug variants), "
+                          f"({', '.join(PRETRAINED_TYPES)} and their _ft / _ft_aug variants), "
                           f"not {policy_type}.")
     overrides: dict[str, object] = {}
+    if "encoder" in values:
+        if policy_type.split("_")[0] != "frozen":
+            raise PresetError(f"encoder={values['encoder']}: picks the encoder of policy types frozen, "
+                              f"frozen_ft and frozen_ft_aug; {policy_type} has its own.")
+        overrides["encoder"] = absolute(values["encoder"])
+    if "encoder_feature" in values:
+        overrides["encoder_feature"] = values["encoder_feature"]
     if "encoder_weights" in values:
         path = Path(values["encoder_weights"]).expanduser().resolve()
         if not path.exists():
@@ -184,6 +205,8 @@ class RunSettings:
         cli = {field: parse(values, key, None) if parse else values[key]
                for key, (field, parse) in POLICY_KEYS.items() if key in values}
         self._layer(self.policy, cli | encoder_overrides(policy_type, values), COMMAND_LINE)
+        if is_pretrained_type(policy_type):
+            self._check_encoder()
 
         self.training = self._defaults(defaults(TrainingConfig), "TrainingConfig default")
         self.protocol = self._defaults(defaults(ProtocolConfig), "ProtocolConfig default")
@@ -200,6 +223,21 @@ class RunSettings:
         self._layer(self.training, {k: as_int(values, k) for k in TRAINING_KEYS if k in values}, COMMAND_LINE)
         cli = {k: values[k] if k == "protocol" else as_int(values, k) for k in PROTOCOL_KEYS if k in values}
         self._layer(self.protocol, cli, COMMAND_LINE)
+
+    def encoder_options(self) -> dict[str, Any]:
+        """The pre-trained encoder's policy fields (registry.check_options / probe's arguments)."""
+        get = {k: s.value for k, s in self.policy.items()}
+        return {"spec": get["encoder"], "weights": get.get("encoder_weights"),
+                "random_weights": bool(get.get("random_weights")), "feature": get.get("encoder_feature")}
+
+    def _check_encoder(self) -> None:
+        encoder = self.policy["encoder"].value
+        if not encoder:
+            raise PresetError(f"policy={self.policy_preset} needs encoder=: timm:<model>, hf:<repo id or "
+                              "folder>, <module>:<factory>, pvr, mvp or r3m.")
+        from lfs_lerobot.encoders.registry import check_options  # deferred: torch, timm
+
+        check_options(**self.encoder_options())
 
     @staticmethod
     def _defaults(values: dict[str, Any], source: str) -> dict[str, Setting]:
@@ -247,7 +285,11 @@ class TrainPlan:
                                                                            for c in cameras]:
                 raise PresetError(f"camera={values['camera']}: the dataset at {self.dataset.root} has "
                                   f"cameras {', '.join(cameras)}; pass one of them.")
-        self.output_dir = Path(values.get("output_dir", f"runs/{values['policy']}{marker}-{self.dataset.name}"
+        encoder = self.settings.policy.get("encoder")
+        label = values["policy"]
+        if "encoder" in values and encoder is not None:
+            label += f"-{parse_encoder(encoder.value).label}"
+        self.output_dir = Path(values.get("output_dir", f"runs/{label}{marker}-{self.dataset.name}"
                                                         f"-seed{self.seed}"))
         self.frame_cache = as_bool(values, "frame_cache", True)
 
@@ -375,6 +417,21 @@ def resume_args(plan: TrainPlan) -> list[str] | None:
     return [f"--config_path={config_path}", "--resume=true"]
 
 
+def probe_encoder(plan: TrainPlan) -> None:
+    """A timm, hf or factory encoder is built here once, as lerobot-train will build it: a wrong weight
+    file, factory contract or unreachable download is then one error (exit 2) before training starts,
+    and a download lands in its cache for the run (the built-in encoders check their files in the run)."""
+    if not is_pretrained_type(plan.settings.policy["type"].value):
+        return
+    options = plan.settings.encoder_options()
+    if parse_encoder(options["spec"]).source == "builtin":
+        return
+    from lfs_lerobot.encoders.registry import probe
+
+    policy = plan.settings.policy
+    probe(**options, resize=policy["resize_size"].value, crop=policy["crop_size"].value)
+
+
 def frame_cache_env(on: bool) -> dict[str, str] | None:
     """lerobot-train's environment for `frame_cache=`: off, LFS_FRAME_CACHE=0 where the shell has it on
     (exported for plain lerobot-train), which lerobot-train would otherwise inherit."""
@@ -392,6 +449,7 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
         check_output_dir(Path(values["output_dir"]).expanduser(), resume)
     plan = TrainPlan(values)
     check_output_dir(plan.output_dir, resume)
+    probe_encoder(plan)
     # the frame cache serves the reads; every step's loss is recorded beside the run (train_loss.py)
     env = {**(frame_cache_env(plan.frame_cache) or {}),
            train_loss.ENV: str((plan.output_dir / train_loss.FILE_NAME).resolve())}

@@ -86,6 +86,19 @@ def parse_encoder(spec: str) -> EncoderRef:
     raise EncoderError(f"Unknown encoder {spec!r}: expected {FORMS}.")
 
 
+def absolute(spec: str) -> str:
+    """The spec with a local hf folder or a factory's .py file as an absolute path, so that every process
+    of a run (lerobot-train, lerobot-eval, in other folders) finds the same encoder."""
+    ref = parse_encoder(spec)
+    if ref.source == "hf" and Path(ref.name).expanduser().is_dir():
+        return f"hf:{Path(ref.name).expanduser().resolve()}"
+    if ref.source == "module":
+        module, _, factory = ref.name.rpartition(":")
+        if module.endswith(".py"):
+            return f"{Path(module).expanduser().resolve()}:{factory}"
+    return ref.spec
+
+
 def read_record(model_dir: str | Path) -> dict[str, Any] | None:
     """A checkpoint's encoder record (encoder.json), if it has one (older checkpoints and LfS do not)."""
     path = Path(model_dir) / RECORD_FILE
