@@ -68,9 +68,10 @@ def metric_scale(metric: str) -> float:
     return 100.0 if metric == "success" else 1.0  # success rates are shown in percent, as the paper
 
 
-def encoder_note(runs: list[dict[str, Any]]) -> str | None:
+def encoder_note(runs: list[dict[str, Any]], policy: str = "") -> str | None:
     """The pre-trained encoder of a policy's runs, from their provenance (the checkpoint's encoder.json):
-    its name, its weights' sha256 (first 12 digits; random ones said so) and license, where known."""
+    its name (unless the policy is named by it), its weights' sha256 (first 12 digits; random ones said
+    so) and license, where known."""
     record = next((r["provenance"]["encoder"] for r in runs if (r.get("provenance") or {}).get("encoder")),
                   None)
     if not record:
@@ -78,7 +79,8 @@ def encoder_note(runs: list[dict[str, Any]]) -> str | None:
     sha = record.get("weights_sha256")
     weights = ("random weights" if record.get("random_weights") else "weights") + \
         (f" sha256 {sha[:12]}" if sha else " unknown")
-    return f"{record.get('encoder')}; {weights}; license: {record.get('license') or 'unknown'}"
+    name = [] if record.get("encoder") == policy else [str(record.get("encoder"))]
+    return "; ".join([*name, weights, f"license: {record.get('license') or 'unknown'}"])
 
 
 def policy_labels(studies: list[dict[str, Any]]) -> dict[str, str]:
@@ -86,7 +88,7 @@ def policy_labels(studies: list[dict[str, Any]]) -> dict[str, str]:
     labels: dict[str, str] = {}
     for study in studies:
         for policy, runs in study["results"].items():
-            note = encoder_note(runs)
+            note = encoder_note(runs, policy)
             if note and policy not in labels:
                 labels[policy] = f"{policy} ({note})"
     return labels
@@ -120,8 +122,9 @@ def task_rows(study: dict[str, Any]) -> dict[str, Any]:
     for policy, runs in results.items():  # beside lfs / lfs_aug: pre-trained encoders, other presets
         if policy not in POLICIES:
             values = [r["top_k_mean"] * scale for r in runs]
+            note = encoder_note(runs, policy)
             row["others"][policy] = {"values": values, "interval": mean_interval(values) if values else None,
-                                     "label": policy + (f" ({n})" if (n := encoder_note(runs)) else "")}
+                                     "label": f"{policy} ({note})" if note else policy}
     control, treated = (row["policies"][p]["values"] for p in POLICIES)
     row["difference"] = difference_interval(treated, control) if treated and control else None
     oracle = study.get("oracle")

@@ -6,11 +6,11 @@ Nothing is downloaded: every model is built from a config with random weights or
 from __future__ import annotations
 
 import sys
-import textwrap
 
 import pytest
 import timm
 import torch
+from encoder_files import save_tiny_vit, timm_weights, write_factories
 from lerobot.datasets import LeRobotDatasetMetadata
 from safetensors.torch import save_file
 from torch import nn
@@ -56,19 +56,6 @@ def test_timm_model_with_random_weights_reads_its_own_config():
     assert (small.preprocess.crop, small.preprocess.resize) == (32, 34)
 
 
-def timm_weights(path, seed: int):
-    """A state dict of the full model (its classifier too, which the loader drops), and the model."""
-    torch.manual_seed(seed)
-    model = timm.create_model("test_resnet")
-    state = model.state_dict()
-    if path.suffix == ".safetensors":
-        save_file(state, path)
-    else:  # a training script's checkpoint: nested, DataParallel prefixes
-        torch.save({"epoch": 3, "state_dict": {f"module.{k}": v for k, v in state.items()}}, path)
-    model.reset_classifier(0)
-    return model
-
-
 @pytest.mark.parametrize("suffix", [".safetensors", ".pth"])
 def test_timm_model_loads_a_local_weight_file(tmp_path, suffix):
     path = tmp_path / f"test_resnet{suffix}"
@@ -91,21 +78,6 @@ def test_unknown_timm_model_and_missing_pretrained_weights_are_clear_errors():
         PretrainedEncoder(TIMM)  # offline (HF_HUB_OFFLINE=1): timm's download cannot happen
     with pytest.raises(EncoderError, match="encoder_feature= picks an hf: encoder"):
         check_options(TIMM, None, True, "cls")
-
-
-def save_tiny_vit(folder, seed: int = 0, processor: bool = True):
-    """A 2-layer ViT at 32 px built from a config, saved as transformers saves a model (no download)."""
-    from transformers import ViTConfig, ViTImageProcessor, ViTModel
-
-    torch.manual_seed(seed)
-    model = ViTModel(ViTConfig(image_size=32, patch_size=8, hidden_size=32, num_hidden_layers=2,
-                               num_attention_heads=2, intermediate_size=64))
-    model.save_pretrained(folder)
-    if processor:
-        ViTImageProcessor(size={"height": 32, "width": 32}, image_mean=[0.4, 0.5, 0.6],
-                          image_std=[0.2, 0.3, 0.4], resample=3).save_pretrained(folder)
-    (folder / "README.md").write_text("---\nlicense: apache-2.0\n---\n# tiny\n")
-    return model.eval()
 
 
 def test_hf_vision_model_from_a_local_folder(tmp_path):
@@ -144,55 +116,9 @@ def test_hf_folder_without_a_processor_config_uses_its_image_size(tmp_path):
     assert "no preprocessor_config.json" in encoder.record["preprocessing_from"]
 
 
-FACTORIES = '''
-import torch
-from torch import nn
-
-
-class Pool(nn.Module):
-    """(N, 3, H, W) -> (N, 3): the channel means, through a layer with weights."""
-
-    def __init__(self, dim=3):
-        super().__init__()
-        self.proj = nn.Linear(3, dim)
-
-    def forward(self, x):
-        return self.proj(x.mean((2, 3)))
-
-
-def make():  # the dict form
-    return {"module": Pool(8), "input_size": 24, "mean": [0.5, 0.5, 0.5], "std": [0.25, 0.25, 0.25],
-            "feature_dim": 8, "license": "MIT"}
-
-
-def make_module():  # the attribute form
-    module = Pool(4)
-    module.input_size, module.resize_size, module.mean, module.std = 16, 20, (0, 0, 0), (1, 1, 1)
-    module.feature_dim = 4
-    return module
-
-
-def wrong_shape():
-    return {"module": nn.Conv2d(3, 2, 3), "input_size": 16, "mean": [0, 0, 0], "std": [1, 1, 1],
-            "feature_dim": 2}
-
-
-def wrong_dim():
-    return {"module": Pool(5), "input_size": 16, "mean": [0, 0, 0], "std": [1, 1, 1], "feature_dim": 6}
-
-
-def incomplete():
-    return {"module": Pool(5), "input_size": 16}
-
-
-def not_a_module():
-    return "a string"
-'''
-
-
 @pytest.fixture
 def factory_module(tmp_path, monkeypatch):
-    (tmp_path / "lab_encoders.py").write_text(textwrap.dedent(FACTORIES))
+    write_factories(tmp_path)
     monkeypatch.syspath_prepend(str(tmp_path))
     yield "lab_encoders"
     sys.modules.pop("lab_encoders", None)
