@@ -27,7 +27,7 @@ from lfs_lerobot.encoders import pretrained
 from lfs_lerobot.policies.pretrained.modeling_pretrained import PretrainedEncoderPolicy
 from lfs_lerobot.presets import load_preset
 
-TYPES = [f"{e}{s}" for e in ("pvr", "mvp", "r3m") for s in ("", "_ft", "_ft_aug")]
+TYPES = [f"{e}{s}" for e in ("pvr", "mvp", "r3m", "frozen") for s in ("", "_ft", "_ft_aug")]
 SMALL = {"resize_size": SIZE, "crop_size": SIZE}
 
 
@@ -164,3 +164,10 @@ def test_config_validation():
     with pytest.raises(ValueError, match="Unknown augmentation"):
         make_policy_config("pvr_ft_aug", augmentation="jitter")
     assert make_policy_config("pvr", pvr_fused=True).encoder_name == "pvr_fused"
+    with pytest.raises(ValueError, match="Unknown encoder 'resnet18'"):
+        make_policy_config("frozen", encoder="resnet18")
+    with pytest.raises(ValueError, match="encoder_feature=cls: an hf: encoder's"):
+        make_policy_config("frozen", encoder="timm:resnet18", encoder_feature="cls")
+    with pytest.raises(ValueError, match="needs an encoder"):
+        build("frozen")  # the frozen types' encoder has no default
+    assert make_policy_config("frozen_ft_aug", encoder="r3m").augmentation == "shift"

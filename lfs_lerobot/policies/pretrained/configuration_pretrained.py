@@ -106,6 +106,8 @@ class PretrainedEncoderConfig(FrameStackConfig):
 @dataclass
 class PvrConfig(PretrainedEncoderConfig):
     encoder: str = "pvr"
+    resize_size: int | None = 256  # the built-in encoders' own sizes (explain=true shows them)
+    crop_size: int | None = 224
 
 
 @PreTrainedConfig.register_subclass("pvr_ft")
@@ -124,6 +126,8 @@ class PvrFtAugConfig(PvrFtConfig):
 @dataclass
 class MvpConfig(PretrainedEncoderConfig):
     encoder: str = "mvp"
+    resize_size: int | None = 256  # the built-in encoders' own sizes (explain=true shows them)
+    crop_size: int | None = 224
 
 
 @PreTrainedConfig.register_subclass("mvp_ft")
@@ -142,6 +146,8 @@ class MvpFtAugConfig(MvpFtConfig):
 @dataclass
 class R3mConfig(PretrainedEncoderConfig):
     encoder: str = "r3m"
+    resize_size: int | None = 256  # the built-in encoders' own sizes (explain=true shows them)
+    crop_size: int | None = 224
 
 
 @PreTrainedConfig.register_subclass("r3m_ft")
