@@ -2,7 +2,9 @@
 
 `<cache_dir>/<key>/features.safetensors` holds `features` (frames, D) in dataset frame-index order, and
 `manifest.json` the key's fields and the sha256 of that file. The key hashes the encoder's identity
-(name + weights hash), its preprocessing, the camera and the dataset's content fingerprint (a hash of
+(registry.PretrainedEncoder.cache_identity: its `encoder=` string, the sha256 of its weights, and for
+timm / hf / factory encoders its source, feature size, library version or code hash), its
+preprocessing, the camera and the dataset's content fingerprint (a hash of
 every meta, data and video file: lfs_lerobot/fingerprint.py, memoized beside the cache), so any change lands
 in another folder (a miss); a folder whose manifest or content hash does not check out is rebuilt.
 Reading and building hold a lock file beside the folder (`.<key>.lock`), so processes that need the
