@@ -42,6 +42,7 @@ from typing import Any
 
 from lfs_lerobot.cli import collect, launch, record, train
 from lfs_lerobot.cli.args import BOOLEAN, WRITABLE_FOLDER, Command, Value, integer, one_of
+from lfs_lerobot.cli.entries import check_entries, entry_args, folder_of
 from lfs_lerobot.cli.resolve import ENV_OVERRIDES, default_root, resolve_dataset
 from lfs_lerobot.presets import PresetError, load_preset
 from lfs_lerobot.protocol import FIRST_EVAL_SEED, TOP_K, ProtocolConfig, evaluate_in_domain
@@ -201,8 +202,7 @@ def check_study(name: str, study: dict) -> None:
         if key not in study:
             raise PresetError(f"Study preset '{name}' has no `{key}:`.")
     load_preset("dataset", study["dataset"])
-    for policy in study["policies"]:
-        load_preset("policy", policy)
+    check_entries(name, study["policies"])  # presets, or encoders (timm:resnet18), with their own keys
     if not study["seeds"] or not all(isinstance(s, int) and s >= 0 for s in study["seeds"]):
         raise PresetError(f"Study preset '{name}': seeds must be whole numbers >= 0, got {study['seeds']}.")
     from lfs_lerobot.envs.distraction import DISTRACTIONS, background_problem
@@ -385,8 +385,8 @@ def plan_runs(study: dict, output_dir: Path, data: dict[int | None, dict[str, st
             train_args = train_keys if demos is None else demos_schedule(train_keys, demos, max(counts))
             for policy in study["policies"]:
                 specs.append(RunSpec(
-                    run_dir=output_dir / run_name(policy, seed, demos),
-                    args={**selection, **train_args, "policy": policy, "seed": str(seed)},
+                    run_dir=output_dir / run_name(folder_of(policy), seed, demos),
+                    args={**selection, **entry_args(policy, train_args), "seed": str(seed)},
                     policy=policy, seed=seed, demos=demos, device=values.get("device"),
                     passthrough=tuple(passthrough), domains=domains, background_dir=background_dir,
                     max_return=max_return))
