@@ -6,6 +6,7 @@ carries the same files as `lfs_lerobot/_presets/<folder>/`.
 
 from __future__ import annotations
 
+import difflib
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -15,6 +16,7 @@ import yaml
 PRESET_KINDS = {"dataset": "datasets_cfg", "policy": "policies", "robot": "robot_cfg", "study": "studies"}
 
 _PACKAGE_DIR = Path(__file__).resolve().parent
+MAX_LISTED = 12  # an unknown name's message lists every preset up to this many
 
 
 class UserError(Exception):
@@ -43,11 +45,15 @@ def preset_names(kind: str) -> list[str]:
 def _load(kind: str, name: str) -> dict[str, Any]:
     path = preset_dir(kind) / f"{name}.yaml"
     if not path.is_file():
-        valid = ", ".join(preset_names(kind)) or "(none)"
-        raise PresetError(
-            f"Unknown {kind} preset '{name}'. Valid {kind} presets: {valid}. "
-            f"Presets are the YAML files in {preset_dir(kind)}."
-        )
+        names = preset_names(kind)
+        if len(names) <= MAX_LISTED:
+            valid = f"Valid {kind} presets: {', '.join(names) or '(none)'}."
+        else:  # a line stays short: the closest names, and where the rest are
+            close = difflib.get_close_matches(name, names, n=4, cutoff=0.3)
+            valid = (f"Closest: {', '.join(close)}; " if close else "") + \
+                f"{len(names)} {kind} presets in all."
+        raise PresetError(f"Unknown {kind} preset '{name}'. {valid} Presets are the YAML files in "
+                          f"{preset_dir(kind)}.")
     return _read(path)
 
 
