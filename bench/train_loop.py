@@ -24,6 +24,7 @@ import argparse
 import json
 import os
 import platform
+import shlex
 import subprocess
 import sys
 import tempfile
@@ -203,7 +204,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="shorter windows (a smoke run, not a report)")
     args = parser.parse_args()
     warm, window, repeats, episodes = (3, 3, 2, 2) if args.quick else (12, 15, 8, 4)
-    command = "python bench/train_loop.py" + (" --quick" if args.quick else "")
+    command = shlex.join(["python", "bench/train_loop.py", *sys.argv[1:]])
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         roots = {"adroit_pen (2 cameras)": ("adroit_pen", args.pen_root or collect("pen", tmp / "pen")),
