@@ -25,6 +25,7 @@ import json
 import os
 import platform
 import shlex
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -173,7 +174,7 @@ def report(command: str, train: dict[str, list[dict]], memory: float, evaluation
              f"lfs_aug, batch 256, 84 px, frame stack 3, the ConvNet compiled; in memory: {memory:.3f} "
              "s/step. The loop: lerobot-train with 2 forked loader workers reading the frame cache; each "
              "figure over a window of steps after warm-up; CPU time of lerobot-train and its workers in that "
-             "window.", "",
+             "window; the median over the rounds (--rounds).", "",
              "| dataset | variant | s / step | vs in memory | CPU s / step | kernel share "
              "| page faults / step |",
              "|---|---|---|---|---|---|---|"]
@@ -201,6 +202,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=REPO / "docs" / "results" / "train_loop.md")
     parser.add_argument("--pen-root", type=Path)
     parser.add_argument("--reacher-root", type=Path)
+    parser.add_argument("--rounds", type=int, default=2, help="rounds of every variant (medians reported)")
     parser.add_argument("--quick", action="store_true", help="shorter windows (a smoke run, not a report)")
     args = parser.parse_args()
     warm, window, repeats, episodes = (3, 3, 2, 2) if args.quick else (12, 15, 8, 4)
@@ -210,14 +212,22 @@ def main() -> None:
         roots = {"adroit_pen (2 cameras)": ("adroit_pen", args.pen_root or collect("pen", tmp / "pen")),
                  "dmc_reacher_easy (1 camera)": ("dmc_reacher_easy",
                                                  args.reacher_root or collect("reacher", tmp / "reacher"))}
-        train = {}
-        for label, (dataset, root) in roots.items():
-            variants = VARIANTS if "pen" in dataset else {k: v for k, v in VARIANTS.items() if "only" in k}
-            train[label] = []
-            for n, (variant, env) in enumerate(variants.items()):
-                row = train_window(dataset, root, tmp / f"run-{dataset}-{n}", env, warm, window)
-                train[label].append({"variant": variant, **row})
-                print(label, variant, json.dumps(row), flush=True)
+        # The variants interleave, round after round, so a slow minute on a shared machine does not
+        # land on one of them only; each figure is the median over the rounds.
+        samples: dict[tuple[str, str], list[dict]] = {}
+        for round_ in range(args.rounds):
+            for label, (dataset, root) in roots.items():
+                variants = VARIANTS if "pen" in dataset else \
+                    {k: v for k, v in VARIANTS.items() if "only" in k}  # one camera: nothing to leave out
+                for n, (variant, env) in enumerate(variants.items()):
+                    run = tmp / f"run-{dataset}-{n}-{round_}"
+                    row = train_window(dataset, root, run, env, warm, window)
+                    samples.setdefault((label, variant), []).append(row)
+                    print(label, variant, json.dumps(row), flush=True)
+        train: dict[str, list[dict]] = {}
+        for (label, variant), rows in samples.items():
+            median = {k: statistics.median(r[k] for r in rows) for k in rows[0]}
+            train.setdefault(label, []).append({"variant": variant, **median})
         memory = in_memory_step(84, repeats)
         evaluation = evaluation_rows(roots["adroit_pen (2 cameras)"][1], episodes)
     text = report(command, train, memory, evaluation)
