@@ -296,6 +296,7 @@ def collect(plan: CollectionPlan) -> Path:
     # before anything is written: a missing or rejected oracle file leaves no folder behind.
     oracle_info = make_oracle(plan.oracle).describe()
     _prepare_staging(plan)
+    print("\n".join(collection_plan(plan)), flush=True)
     summaries = _collect_missing(plan)
     _build_dataset(plan, summaries, oracle_info)
     shutil.rmtree(_staging_dir(plan.root))
@@ -303,6 +304,23 @@ def collect(plan: CollectionPlan) -> Path:
     print(f"Dataset written to {plan.root}: {plan.episodes} episodes, oracle mean return "
           f"{meta['mean_return']:.1f}, success {100 * meta['success_rate']:.0f}%")
     return plan.root
+
+
+def collection_plan(plan: CollectionPlan) -> list[str]:
+    """What is left to collect and about how long it takes on this project's CPU (lfs_lerobot/estimate.py)."""
+    from lfs_lerobot import estimate
+
+    env = plan.env
+    left = plan.episodes - len(_staged_slots(plan.root))
+    workers = max(1, min(plan.workers, left))
+    length, cameras, side = int(env["episode_length"]), len(env["cameras"]), int(env["image_size"])
+    quality = str(env.get("render_quality", "default"))
+    lines = [f"plan: {left} of {plan.episodes} episodes to collect x {length} steps, {cameras} camera(s) at "
+             f"{side} px ({quality} rendering), {workers} worker(s)"]
+    run = estimate.collect_estimate(left, length, cameras, str(env["task"]), side, quality, workers)
+    if plan.keep_only_successful:
+        run.notes.append("plus the seeds tried again where the oracle fails (keep_only_successful)")
+    return lines + run.lines("estimate on this project's 2-core CPU, rates in lfs_lerobot/estimate.py")
 
 
 def _collect_missing(plan: CollectionPlan) -> list[dict[str, Any]]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 import json
+import math
 import shlex
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,11 +19,12 @@ from typing import Any
 
 from lerobot.configs import PreTrainedConfig
 
-from lfs_lerobot import protocol, train_loss
+from lfs_lerobot import estimate, protocol, train_loss
 from lfs_lerobot.cli.args import Command, as_bool, as_float, as_int, as_precision, flag_value
-from lfs_lerobot.cli.resolve import DatasetRef, resolve_dataset
+from lfs_lerobot.cli.resolve import DatasetRef, collect_command, env_settings, resolve_dataset
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.plugin import register_all
+from lfs_lerobot.policies.lfs.configuration_lfs import LfsConfig
 from lfs_lerobot.policies.pretrained.configuration_pretrained import ENCODER_NAMES
 from lfs_lerobot.presets import PresetError, load_preset
 from lfs_lerobot.protocol import ProtocolConfig, Schedule
@@ -215,6 +217,21 @@ class RunSettings:
             raise PresetError(str(error)) from None
 
 
+def planned_schedule(settings: RunSettings, config: ProtocolConfig, frames: int,
+                     values: dict[str, str]) -> Schedule:
+    """The run's steps and evaluation points; long runs train the ConvNet compiled (COMPILE_MIN_STEPS)."""
+    try:
+        schedule = protocol.schedule(config, frames, settings.training["batch_size"].value,
+                                     as_int(values, "steps"))
+    except ValueError as error:
+        raise PresetError(str(error)) from None
+    compiled = settings.policy.get("compile_encoder")
+    if compiled is not None and compiled.is_default and schedule.steps >= COMPILE_MIN_STEPS:
+        settings.policy["compile_encoder"] = Setting(
+            True, f"lerobot train: on for runs of >= {COMPILE_MIN_STEPS} steps (COMPILE_MIN_STEPS)")
+    return schedule
+
+
 class TrainPlan:
     """Everything `lerobot train` resolves from presets, overrides and the dataset."""
 
@@ -227,16 +244,7 @@ class TrainPlan:
             self.settings.protocol["protocol"] = Setting("final", "the dataset has no simulator (real arm)")
         self.protocol = self.settings.protocol_config()
         self.frames = sum(e["length"] for e in self.dataset.metadata["episodes"])
-        batch_size = self.settings.training["batch_size"].value
-        try:
-            self.schedule: Schedule = protocol.schedule(self.protocol, self.frames, batch_size,
-                                                        as_int(values, "steps"))
-        except ValueError as error:
-            raise PresetError(str(error)) from None
-        compiled = self.settings.policy.get("compile_encoder")
-        if compiled is not None and compiled.is_default and self.schedule.steps >= COMPILE_MIN_STEPS:
-            self.settings.policy["compile_encoder"] = Setting(
-                True, f"lerobot train: on for runs of >= {COMPILE_MIN_STEPS} steps (COMPILE_MIN_STEPS)")
+        self.schedule: Schedule = planned_schedule(self.settings, self.protocol, self.frames, values)
         self.seed = self.settings.training["seed"].value
         random_weights = self.settings.policy.get("random_weights")
         marker = "-random-weights" if random_weights and random_weights.value else ""
@@ -249,6 +257,11 @@ class TrainPlan:
         self.output_dir = Path(values.get("output_dir", f"runs/{values['policy']}{marker}-{self.dataset.name}"
                                                         f"-seed{self.seed}"))
         self.frame_cache = as_bool(values, "frame_cache", True)
+
+    def plan_lines(self) -> list[str]:
+        env = self.dataset.metadata.get("env") or env_settings(self.dataset.name, self.values)
+        return plan_lines(self.settings, env, self.schedule, self.protocol, self.frames, self.values,
+                          self.has_env)
 
     def env_flags(self) -> list[str]:
         """The evaluation env, rebuilt from the settings the dataset recorded."""
@@ -302,12 +315,16 @@ def _steps(steps: list[int]) -> str:
 
 
 def explain(values: dict[str, str]) -> str:
-    """Every value of the run and where it came from; the schedule too when the dataset exists."""
+    """Every value of the run and where it came from; the schedule too when the dataset exists, and the
+    plan with its estimate (before collection: from the preset's episodes)."""
     try:
         plan: TrainPlan | None = TrainPlan(values)
         settings = plan.settings
     except PresetError as error:  # no dataset yet: the presets' values, without the schedule
         plan, missing, settings = None, str(error), RunSettings(values)
+        frames, env = preset_frames(values)
+        config = settings.protocol_config()
+        schedule = planned_schedule(settings, config, frames, values)
     cls = settings.config_class
     lines = [f"lerobot train policy={settings.policy_preset} dataset={settings.dataset_preset}: every value "
              "and where it came from (later sources override earlier ones: the dataclass default, the policy "
@@ -320,7 +337,9 @@ def explain(values: dict[str, str]) -> str:
              f"  first evaluation seed {protocol.FIRST_EVAL_SEED} (protocol.FIRST_EVAL_SEED), "
              f"top-{protocol.TOP_K} mean (protocol.TOP_K)", ""]
     if plan is None:
-        return "\n".join([*lines, f"schedule: needs the dataset ({missing})"])
+        return "\n".join([*lines, f"schedule: needs the dataset ({missing})", "",
+                          f"before collection, from the preset's {frames} frames:",
+                          *plan_lines(settings, env, schedule, config, frames, values)])
     s = plan.schedule
     source = COMMAND_LINE if "steps" in values else f"{plan.protocol.epochs} epochs"
     lines += [f"schedule: protocol.schedule, {plan.frames} frames / batch "
@@ -328,9 +347,113 @@ def explain(values: dict[str, str]) -> str:
               f"  steps         {s.steps}  ({source})",
               f"  evaluated at  {_steps(s.evaluation_steps())}  ({len(s.evaluation_steps())} evaluations, "
               f"protocol={plan.protocol.protocol})",
+              "", *plan.plan_lines(),
               "", "Equivalent LeRobot command:",
               "  " + shlex.join(["lerobot-train", *plan.lerobot_train_args()])]
     return "\n".join(lines)
+
+
+# ----------------------------------------------------------------------------- plan and estimate
+
+
+def preset_frames(values: dict[str, str]) -> tuple[int, dict[str, Any]]:
+    """Before collection: the dataset preset's episodes x episode length, and its env settings."""
+    preset = load_preset("dataset", values["dataset"])
+    env = env_settings(values["dataset"], values)
+    episodes = int((preset.get("collect") or preset.get("record") or {}).get("episodes", 100))
+    return episodes * int(env["episode_length"]), env
+
+
+def gpu_device(settings: RunSettings, values: dict[str, str]) -> str | None:
+    """The accelerator the run trains on (device=, else LeRobot's choice), None on the CPU."""
+    device = values.get("device")
+    if device is None and "device" in settings.policy:
+        device = settings.policy["device"].value
+    if device is None:
+        import torch
+
+        device = "cuda" if torch.cuda.is_available() else "cpu"
+    return None if device == "cpu" else device
+
+
+def run_estimate(settings: RunSettings, env: dict[str, Any], schedule: Schedule, config: ProtocolConfig,
+                 has_env: bool = True) -> estimate.Estimate | None:
+    """The run's wall time on this project's CPU (lfs_lerobot/estimate.py); None for a policy whose step
+    was not measured (the pre-trained encoders)."""
+    if not issubclass(settings.config_class, LfsConfig):
+        return None
+    value = {k: s.value for k, s in settings.policy.items()}
+    step_mode = estimate.mode(bool(value.get("use_amp")), bool(value.get("compile_encoder")))
+    return estimate.train_estimate(
+        schedule.steps, int(env["image_size"]), settings.training["batch_size"].value,
+        int(value.get("n_obs_steps", 1)), step_mode, len(schedule.evaluation_steps()) if has_env else 0,
+        config.eval_episodes, int(env["episode_length"]), str(env.get("task")),
+        str(env.get("render_quality", "default")))
+
+
+SMALL_SIDE = 84  # the smaller variant: the CPU studies' frame size and rendering
+EVALUATIONS_OF_A_SMALL_RUN = 6  # and their evaluations per run
+
+
+def smaller_variant(values: dict[str, str], env: dict[str, Any], frames: int) -> tuple[dict[str, str], float]:
+    """Keys that make the run fit about an hour on this CPU (84 px, fast rendering, then fewer epochs),
+    and the variant's estimate."""
+    keys = {}
+    if int(env["image_size"]) > SMALL_SIDE:
+        keys["image_size"] = str(SMALL_SIDE)
+    if env.get("render_quality", "default") != "fast":
+        keys["render_quality"] = "fast"
+    small_env = {**env, "image_size": min(SMALL_SIDE, int(env["image_size"])), "render_quality": "fast"}
+
+    def estimated(changed: dict[str, str]) -> float:
+        small = {k: v for k, v in values.items() if k != "root"} | changed
+        settings = RunSettings(small)
+        config = settings.protocol_config()
+        run = run_estimate(settings, small_env, planned_schedule(settings, config, frames, small), config)
+        assert run is not None  # the same policy as the run's, which had an estimate
+        return run.total_s
+
+    total = estimated(keys)
+    if total > estimate.HOUR_S:
+        fit = (0.9 * estimate.HOUR_S - estimate.CPU.run_overhead_s) / (total - estimate.CPU.run_overhead_s)
+        if "steps" in values:
+            keys["steps"] = str(max(1, math.floor(int(values["steps"]) * fit)))
+        else:
+            epochs = max(1, math.floor(RunSettings(values).protocol_config().epochs * fit))
+            keys |= {"epochs": str(epochs),
+                     "eval_every_epochs": str(max(1, round(epochs / EVALUATIONS_OF_A_SMALL_RUN)))}
+        total = estimated(keys)
+    return keys, total
+
+
+def plan_lines(settings: RunSettings, env: dict[str, Any], schedule: Schedule, config: ProtocolConfig,
+               frames: int, values: dict[str, str], has_env: bool = True) -> list[str]:
+    """What the run will do and about how long it takes, printed before it starts."""
+    evaluations = len(schedule.evaluation_steps())
+    batch = settings.training["batch_size"].value
+    evaluated = (f"{evaluations} evaluation(s) x {config.eval_episodes} episodes (protocol={config.protocol})"
+                 if has_env else "no simulator evaluation (data of the real arm)")
+    lines = [f"plan: {schedule.steps} steps ({frames} frames / batch {batch} = "
+             f"{schedule.steps_per_epoch:.2f} steps per epoch), a checkpoint every {schedule.save_every} "
+             f"steps, {evaluated}"]
+    run = run_estimate(settings, env, schedule, config, has_env)
+    if run is None:
+        return [*lines, f"estimate: none; lfs_lerobot/estimate.py has the rates of the LfS ConvNet only, not "
+                        f"{settings.policy['type'].value}'s"]
+    gpu = gpu_device(settings, values)
+    where = f"for this project's 2-core CPU only (not measured on {gpu})" if gpu else \
+        "on this project's 2-core CPU"
+    lines += run.lines(f"estimate {where}, rates in lfs_lerobot/estimate.py")
+    if run.total_s > estimate.HOUR_S and gpu is None:
+        keys, total = smaller_variant(values, env, frames)
+        if keys:
+            small = {k: v for k, v in values.items() if k != "root"} | keys
+            hint = f"; its dataset: `{collect_command(values['dataset'], small)}`" \
+                if "image_size" in keys or "render_quality" in keys else ""
+            lines.append(f"longer than an hour on a CPU: try the smaller variant first: "
+                         f"{' '.join(f'{k}={v}' for k, v in keys.items())} (estimate "
+                         f"{estimate.duration(total)}{hint})")
+    return lines
 
 
 # ----------------------------------------------------------------------------- run
@@ -387,6 +510,9 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
     env = {"LFS_FRAME_CACHE": "1"} if plan.frame_cache else {}
     env[train_loss.ENV] = str((plan.output_dir / train_loss.FILE_NAME).resolve())
     args = resume_args(plan) if resume else plan.lerobot_train_args()
+    if args is not None:
+        print("\n".join(plan.plan_lines()) + ("\n(the whole run; it continues from its last checkpoint)"
+                                              if resume else "") + "\n", flush=True)
     if args is None:
         print(f"The run in {plan.output_dir} finished training; evaluating its checkpoints.", flush=True)
         code = 0
