@@ -149,12 +149,14 @@ def evaluate_checkpoints(run_dir: Path, env: dict[str, Any], episodes: int, seed
             if steps is not None and step not in steps:
                 continue
             out = run_dir / folder / f"step_{step:06d}"
-            if not (out / "eval_info.json").is_file():  # a re-run after an interruption skips finished ones
+            earlier = (out / "eval_info.json").is_file()  # a re-run after an interruption skips finished ones
+            if not earlier:
                 # the policy's camera(s) only: the other cameras' frames would be rendered and dropped
                 evaluator = evaluator or Evaluator(env_for_policy(env, model), episodes, seed, device=device)
                 evaluator.evaluate(model, out)
             result = {**_result(out / "eval_info.json", step, steps_per_epoch),
                       "checkpoint_sha256": checkpoint_sha256(model)}
+            print(checkpoint_line(result, folder, earlier), flush=True)
             loss = train_loss.mean_between(losses, since, step)
             if loss is not None:  # lerobot-train's loss, mean over the steps since the last checkpoint
                 result["train_loss"] = loss
@@ -163,6 +165,14 @@ def evaluate_checkpoints(run_dir: Path, env: dict[str, Any], episodes: int, seed
         if evaluator is not None:
             evaluator.close()
     return results
+
+
+def checkpoint_line(result: dict[str, Any], folder: str = "protocol", earlier: bool = False) -> str:
+    """`checkpoint 000390 (epoch 2.0): return 512.3, success 0%`; in a test domain its name instead of the
+    epoch (the clean record has it)."""
+    where = f"epoch {result['epoch']}" if folder == "protocol" else folder.removeprefix("protocol_")
+    return (f"checkpoint {result['step']:06d} ({where}): return {result['return']:.1f}, success "
+            f"{100 * result['success']:.0f}%" + (" (evaluated earlier)" if earlier else ""))
 
 
 def _result(info_file: Path, step: int, steps_per_epoch: float) -> dict[str, Any]:

@@ -53,3 +53,46 @@ def test_protocol_settings_are_checked():
     for wrong in ({"protocol": "best"}, {"metric": "reward"}, {"eval_every_epochs": 0}):
         with pytest.raises(ValueError):
             ProtocolConfig(**wrong)
+
+
+def test_each_checkpoint_prints_its_line_as_its_evaluation_finishes(tmp_path, monkeypatch, capsys):
+    """A checkpoint evaluated earlier is read back (and says so); a new one is evaluated, then printed."""
+    import json
+
+    from lfs_lerobot import protocol
+
+    run_dir = tmp_path / "run"
+    for step in (390, 780):
+        model = run_dir / "checkpoints" / f"{step:06d}" / "pretrained_model"
+        model.mkdir(parents=True)
+        (model / "config.json").write_text("{}")
+
+    def info(avg_return: float, success: float) -> str:
+        return json.dumps({"overall": {"avg_sum_reward": avg_return, "pc_success": success, "n_episodes": 5}})
+
+    (run_dir / "protocol" / "step_000390").mkdir(parents=True)
+    (run_dir / "protocol" / "step_000390" / "eval_info.json").write_text(info(512.34, 0.0))
+    printed_before = []
+
+    class Evaluator:  # LeRobot's loop stands in: writes what it would, and records what was printed by then
+        def __init__(self, *args, **kwargs):
+            pass
+
+        def evaluate(self, model, out):
+            printed_before.append(capsys.readouterr().out)
+            out.mkdir(parents=True)
+            (out / "eval_info.json").write_text(info(700.0, 40.0))
+
+        def close(self):
+            pass
+
+    monkeypatch.setattr(protocol, "Evaluator", Evaluator)
+    monkeypatch.setattr(protocol, "env_for_policy", lambda env, model: env)
+    results = protocol.evaluate_checkpoints(run_dir, {}, 5, FIRST_EVAL_SEED, steps_per_epoch=195.0)
+    assert [r["step"] for r in results] == [390, 780]
+    assert printed_before == ["checkpoint 000390 (epoch 2.0): return 512.3, success 0% (evaluated earlier)\n"]
+    assert capsys.readouterr().out == "checkpoint 000780 (epoch 4.0): return 700.0, success 40%\n"
+    # in a test domain: the domain's name where the epoch was
+    line = protocol.checkpoint_line({"step": 780, "epoch": 780, "return": 1.0, "success": 0.0},
+                                    "protocol_color_hard")
+    assert line == "checkpoint 000780 (color_hard): return 1.0, success 0%"
