@@ -16,3 +16,6 @@ train:
 policies: [lfs, lfs_aug]
 seeds: [1, 2, 3]
 demos: [10, 25, 100]
+# Its 100-demo runs are robustness_finger_spin's lfs and lfs_aug runs (the same data and training keys,
+# checked): `lerobot study` copies their records from runs/ or docs/results/runs/ instead of training them.
+reuse_runs_from: robustness_finger_spin

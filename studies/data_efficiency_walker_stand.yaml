@@ -16,3 +16,6 @@ train:
 policies: [lfs, lfs_aug]
 seeds: [1, 2, 3]
 demos: [10, 25, 100]
+# Its 100-demo runs are table2_walker_stand's (the same data and training keys, checked): `lerobot study`
+# copies their records from runs/study-table2_walker_stand or docs/results/runs/ instead of training them.
+reuse_runs_from: table2_walker_stand

@@ -18,3 +18,7 @@ train:
 policies: [lfs, lfs_aug, lfs_jitter, lfs_overlay]
 seeds: [1, 2, 3]
 eval_domains: [none, color_hard, video]   # lfs_lerobot/envs/distraction.py; background_dir: <folder> for your own clips
+# Its lfs and lfs_aug runs are table2_walker_stand's (the same data and training keys, checked): `lerobot
+# study` copies their records (and evaluates them in the test domains on their checkpoints, when runs/ has
+# them) instead of training them.
+reuse_runs_from: table2_walker_stand

@@ -12,6 +12,20 @@ Two optional preset keys widen a study:
   (collected as `<root>-<N>demos`: episode i has seed i, so smaller sets are the first episodes of
   larger ones). `epochs` and `eval_every_epochs` are scaled by max(demos) / N, so every run takes the
   same optimizer steps and is evaluated at the same points: only the amount of data changes.
+
+`reuse_runs_from: <other study>` takes the finished runs the two studies share from the other study's
+records (runs/study-<other>, else the committed docs/results/runs/study-<other>) instead of training
+them again: the same dataset preset, collection and training keys (checked), the runs of the same
+policy and seed; for a study with `demos:`, the runs on the other study's number of demonstrations.
+Each run's `protocol.json` (and the `domain_*.json` the other study has) is copied into this study's
+folder, with `reused.json` naming where from, and the other study's `oracle.json` and `floor.json`
+too; a test domain the other study did not evaluate is evaluated on its checkpoints (linked, not
+copied) when it has them, else the run is trained here.
+
+While it runs, one line per run: `run 3/6 lfs_aug seed 2: started`, `... finished in 14.2 min, top-3
+mean 589.5; about 45 min left` (the mean time of the runs finished in this invocation, times the runs
+left; before one has finished, `lerobot train`'s estimate), `run 1/6 lfs seed 1: reused (finished
+earlier)`.
 """
 
 from __future__ import annotations
@@ -26,7 +40,8 @@ from typing import Any
 from lfs_lerobot.cli import collect, record, train
 from lfs_lerobot.cli.args import WRITABLE_FOLDER, Command
 from lfs_lerobot.cli.resolve import ENV_OVERRIDES, default_root, resolve_dataset
-from lfs_lerobot.presets import PresetError, load_preset
+from lfs_lerobot.estimate import duration
+from lfs_lerobot.presets import PresetError, UserError, load_preset
 from lfs_lerobot.protocol import FIRST_EVAL_SEED, TOP_K, ProtocolConfig, evaluate_in_domain
 from lfs_lerobot.provenance import dataset_record, versions
 from lfs_lerobot.report import metric_scale
@@ -46,6 +61,18 @@ COMMAND = Command(
     required=("study",),
     values={"root": WRITABLE_FOLDER},  # its datasets are collected there (and beside it, per demo count)
 )
+
+
+# Committed study records (protocol.json, domain_*.json, oracle.json, floor.json; no weights).
+COMMITTED_RUNS = Path("docs/results/runs")
+REUSED = "reused.json"  # in a run folder whose records were copied from another study's
+
+
+def study_folder(name: str) -> Path:
+    """Where study `name`'s records are read: runs/study-<name> when it exists, else the committed
+    docs/results/runs/study-<name> when that does."""
+    local, committed = Path(f"runs/study-{name}"), COMMITTED_RUNS / f"study-{name}"
+    return committed if not local.exists() and committed.exists() else local
 
 
 def _strings(section: dict) -> dict[str, str]:
@@ -112,6 +139,105 @@ def check_study(name: str, study: dict) -> None:
     if demos is not None and (not demos or not all(isinstance(n, int) and n >= 1 for n in demos)
                               or len(set(demos)) != len(demos)):
         raise PresetError(f"Study preset '{name}': demos {demos}: distinct whole numbers >= 1.")
+    if "reuse_runs_from" in study:
+        check_reuse(name, study)
+
+
+def collected_episodes(study: dict) -> int:
+    """The demonstrations of a study without `demos:` (its collect or record keys, else its dataset's)."""
+    default = load_preset("dataset", study["dataset"]).get("collect", {}).get("episodes", 100)
+    return int((study.get("collect") or study.get("record") or {}).get("episodes", default))
+
+
+def run_train_keys(study: dict, demos: int | None) -> dict[str, str]:
+    """The `train:` keys of the study's runs on `demos` demonstrations, epochs filled in."""
+    keys = _strings(study.get("train", {}))
+    return demos_schedule(keys, 1, 1) if demos is None else demos_schedule(keys, demos, max(study["demos"]))
+
+
+def check_reuse(name: str, study: dict) -> None:
+    """`reuse_runs_from:` names a study whose runs are this study's: the same data, the same training."""
+    source = str(study["reuse_runs_from"])
+    where = f"Study preset '{name}': reuse_runs_from: {source}"
+    if source == name:
+        raise PresetError(f"{where}: a study cannot reuse its own runs.")
+    other = load_preset("study", source)
+    if "demos" in other:
+        raise PresetError(f"{where} has demos:; reuse the runs of a study without demos.")
+    if other["dataset"] != study["dataset"]:
+        raise PresetError(f"{where} trains on {other['dataset']}, this study on {study['dataset']}.")
+    for key in ("collect", "record"):
+        ours = {k: v for k, v in (study.get(key) or {}).items() if k != "episodes"}
+        theirs = {k: v for k, v in (other.get(key) or {}).items() if k != "episodes"}
+        if ours != theirs:
+            raise PresetError(f"{where} has {key}: {theirs}, this study {ours} (episodes aside).")
+    episodes = collected_episodes(other)
+    if "demos" in study and episodes not in study["demos"]:
+        raise PresetError(f"{where} trains on {episodes} demonstrations, not one of demos {study['demos']}.")
+    if "demos" not in study and episodes != collected_episodes(study):
+        raise PresetError(f"{where} trains on {episodes} demonstrations, this study on "
+                          f"{collected_episodes(study)}.")
+    demos = episodes if "demos" in study else None
+    if run_train_keys(study, demos) != run_train_keys(other, None):
+        raise PresetError(f"{where} trains with {run_train_keys(other, None)}; this study's runs on "
+                          f"{episodes} demonstrations with {run_train_keys(study, demos)}.")
+
+
+def _source_folders(study: dict, output_dir: Path) -> list[Path]:
+    """Where the records of `reuse_runs_from` may be: beside this study's folder, under runs/, committed."""
+    folder = f"study-{study['reuse_runs_from']}"
+    found: list[Path] = []
+    for candidate in (output_dir.parent / folder, Path("runs") / folder, COMMITTED_RUNS / folder):
+        if candidate.is_dir() and not any(candidate.resolve() == f.resolve() for f in found):
+            found.append(candidate)
+    return found
+
+
+def reuse_source(study: dict, output_dir: Path, policy: str, seed: int, demos: int | None) -> Path | None:
+    """The other study's finished run that is this one (`reuse_runs_from`), or None."""
+    if "reuse_runs_from" not in study:
+        return None
+    other = load_preset("study", str(study["reuse_runs_from"]))
+    if policy not in other["policies"] or seed not in other["seeds"]:
+        return None
+    if demos is not None and demos != collected_episodes(other):
+        return None
+    for folder in _source_folders(study, output_dir):
+        if (folder / run_name(policy, seed) / "protocol.json").is_file():
+            return folder / run_name(policy, seed)
+    return None
+
+
+def can_reuse(source: Path | None, run_dir: Path, domains: list[str]) -> bool:
+    """Whether the other study's run `source` can stand for `run_dir`: this study has not started the run
+    itself, and each test domain is evaluated there or can be (its checkpoints are there)."""
+    if source is None or run_dir.exists():
+        return False
+    evaluated = all((source / f"domain_{d}.json").is_file() for d in domains)
+    return evaluated or (source / "checkpoints").is_dir()
+
+
+def reuse_run(source: Path, run_dir: Path, domains: list[str]) -> None:
+    """Copies the finished run's records into `run_dir` (`can_reuse`); a test domain it was not evaluated
+    in is evaluated here on its checkpoints, linked."""
+    unevaluated = [d for d in domains if not (source / f"domain_{d}.json").is_file()]
+    run_dir.mkdir(parents=True)
+    for found in [source / "protocol.json", *(source / f"domain_{d}.json" for d in domains)]:
+        if found.is_file():
+            shutil.copy2(found, run_dir / found.name)
+    if unevaluated:  # evaluated here, on the other study's checkpoints (read only)
+        (run_dir / "checkpoints").symlink_to((source / "checkpoints").resolve(), target_is_directory=True)
+    (run_dir / REUSED).write_text(json.dumps({"from": str(source)}, indent=2))
+
+
+def reuse_caches(study: dict, output_dir: Path) -> None:
+    """The other study's oracle.json and floor.json (the same env and evaluation seeds), where this
+    study has none."""
+    for name in ("oracle.json", "floor.json"):
+        for folder in _source_folders(study, output_dir):
+            if (folder / name).is_file() and not (output_dir / name).exists():
+                output_dir.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(folder / name, output_dir / name)
 
 
 def demos_schedule(train: dict[str, str], demos: int, most: int) -> dict[str, str]:
@@ -231,6 +357,9 @@ def finished_record(name: str, output_dir: Path, values: dict[str, str] | None =
             for policy in study["policies"]:
                 run_dir = output_dir / run_name(policy, seed, demos)
                 found = [run_dir / "protocol.json", *(run_dir / f"domain_{d}.json" for d in domains)]
+                source = None if found[0].is_file() else reuse_source(study, output_dir, policy, seed, demos)
+                if source is not None:  # not copied yet: read where it is
+                    found = [source / f.name for f in found]
                 if not all(f.is_file() for f in found):
                     missing.append(run_dir.name)
                     continue
@@ -272,21 +401,40 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
         if "background_dir" in study else None
     max_return = load_preset("dataset", study["dataset"]).get("eval", {}).get("max_return")
     train_keys = _strings(study.get("train", {}))
+    if "reuse_runs_from" in study:
+        reuse_caches(study, output_dir)
+    order = [(policy, seed, demos) for seed in study["seeds"]  # seed-major: a partly finished study
+             for demos in counts for policy in study["policies"]]  # already compares the policies
+    sources = {run: reuse_source(study, output_dir, *run) for run in order}
+    to_train = [run for run in order if not (output_dir / run_name(*run) / "protocol.json").is_file()
+                and not can_reuse(sources[run], output_dir / run_name(*run), domains)]
+    progress = Progress(len(order), len(to_train))
     results: dict[str, list[dict]] = {}
-    for seed in study["seeds"]:  # seed-major: a partly finished study already compares the policies
-        for demos in counts:
-            selection = selection_of(data[demos])
-            train_args = train_keys if demos is None else demos_schedule(train_keys, demos, max(counts))
-            for policy in study["policies"]:
-                run_dir = output_dir / run_name(policy, seed, demos)
-                summary = train_run(run_dir, {**selection, **train_args, "policy": policy, "seed": str(seed)},
-                                    values, passthrough)
-                record = {**summary, "seed": seed, **({} if demos is None else {"demos": demos})}
-                if domains:
-                    env = resolve_dataset(selection).metadata["env"]
-                    record["domains"] = {d: evaluate_in_domain(run_dir, env, d, background_dir, max_return,
-                                                               values.get("device")) for d in domains}
-                results.setdefault(policy, []).append(record)
+    for policy, seed, demos in order:
+        selection = selection_of(data[demos])
+        train_args = train_keys if demos is None else demos_schedule(train_keys, demos, max(counts))
+        run_dir = output_dir / run_name(policy, seed, demos)
+        label = progress.label(policy, seed, demos)
+        args = {**selection, **train_args, "policy": policy, "seed": str(seed)}
+        source = sources[policy, seed, demos]
+        if (run_dir / "protocol.json").is_file():
+            print(f"{label}: {reused_earlier(run_dir)}", flush=True)
+        elif can_reuse(source, run_dir, domains):
+            reuse_run(source, run_dir, domains)
+            print(f"{label}: reused from study {study['reuse_runs_from']} ({source})", flush=True)
+        else:
+            progress.started(label, run_dir, args)
+        start = time.time()
+        trained = not (run_dir / "protocol.json").is_file()
+        summary = train_run(run_dir, args, values, passthrough)
+        record = {**summary, "seed": seed, **({} if demos is None else {"demos": demos})}
+        if domains:
+            env = resolve_dataset(selection).metadata["env"]
+            record["domains"] = {d: evaluate_in_domain(run_dir, env, d, background_dir, max_return,
+                                                       values.get("device")) for d in domains}
+        if trained:
+            progress.finished(label, time.time() - start, summary)
+        results.setdefault(policy, []).append(record)
     results = {policy: results[policy] for policy in study["policies"]}
     text = table(study, results)
     (output_dir / "study.md").write_text(text + "\n")
@@ -298,6 +446,61 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
                                                        "results": results, "oracle": oracle}, indent=2))
     print("\n" + text + f"\n\n(written to {output_dir / 'study.md'} and study.json)")
     return 0
+
+
+def reused_earlier(run_dir: Path) -> str:
+    """`reused (finished earlier)`, or where its records were copied from."""
+    if (run_dir / REUSED).is_file():
+        return f"reused (copied earlier from {json.loads((run_dir / REUSED).read_text())['from']})"
+    return "reused (finished earlier)"
+
+
+def estimated_run_s(args: dict[str, str]) -> float | None:
+    """`lerobot train`'s estimate of one run (lfs_lerobot/estimate.py), None where it has none."""
+    try:
+        plan = train.TrainPlan(args)
+    except UserError:
+        return None
+    env = plan.dataset.metadata.get("env") or {}
+    if not env:
+        return None
+    run = train.run_estimate(plan.settings, env, plan.schedule, plan.protocol, plan.has_env)
+    return None if run is None else run.total_s
+
+
+class Progress:
+    """The study's line per run as it starts and ends, with the time left."""
+
+    def __init__(self, runs: int, to_train: int):
+        self.runs, self.left, self.index = runs, to_train, 0
+        self.walls: list[float] = []  # the runs finished in this invocation
+
+    def label(self, policy: str, seed: int, demos: int | None) -> str:
+        self.index += 1
+        return f"run {self.index}/{self.runs} {policy}" + ("" if demos is None else f" {demos} demos") + \
+            f" seed {seed}"
+
+    def time_left(self, per_run_s: float | None, estimated: bool = False) -> str:
+        if not self.left:
+            return "none left"
+        if per_run_s is None:
+            return f"{self.left} run(s) left"
+        return f"about {duration(per_run_s * self.left)} left" + (" (estimate)" if estimated else "")
+
+    def started(self, label: str, run_dir: Path, args: dict[str, str]) -> None:
+        resuming = " (continuing from its last checkpoint)" if train.resume_config(run_dir).is_file() else ""
+        line = f"{label}: started{resuming}"
+        if not self.walls:  # nothing finished yet to time the rest by
+            line += f"; {self.time_left(estimated_run_s(args), estimated=True)}"
+        print(line, flush=True)
+
+    def finished(self, label: str, wall_s: float, summary: dict) -> None:
+        self.walls.append(wall_s)
+        self.left = max(0, self.left - 1)
+        value = summary["top_k_mean"]
+        shown = f"{100 * value:.1f}%" if summary["metric"] == "success" else f"{value:.1f}"
+        print(f"{label}: finished in {duration(wall_s)}, top-{TOP_K} mean {shown}; "
+              f"{self.time_left(statistics.mean(self.walls))}", flush=True)
 
 
 def train_run(run_dir: Path, args: dict[str, str], values: dict[str, str], passthrough: list[str]) -> dict:

@@ -1,0 +1,176 @@
+"""`lerobot study`'s line per run, and `reuse_runs_from:`, on fabricated studies: training stands in (a
+protocol.json written where `lerobot train` would write it), so nothing is collected or trained."""
+
+import json
+import re
+from pathlib import Path
+from types import SimpleNamespace
+
+import pytest
+import yaml
+
+from lfs_lerobot import presets
+from lfs_lerobot.cli import main, study, train
+from lfs_lerobot.presets import PresetError, load_preset
+
+TRAIN = {"epochs": 1, "eval_every_epochs": 1, "eval_episodes": 1, "batch_size": 8, "num_workers": 0}
+BASE = {"dataset": "dmc_reacher_easy", "collect": {"image_size": 32, "episode_length": 12}, "train": TRAIN}
+SOURCE = {**BASE, "description": "source", "collect": {**BASE["collect"], "episodes": 4},
+          "policies": ["lfs", "lfs_aug"], "seeds": [1, 2]}
+DEMOS = {**BASE, "description": "demos", "policies": ["lfs", "lfs_aug"], "seeds": [1, 2], "demos": [2, 4],
+         "reuse_runs_from": "source"}
+
+
+def summary(top: float) -> dict:
+    return {"metric": "return", "top_k": 3, "top_k_mean": top, "evaluations": [
+        {"step": 1, "epoch": 1.0, "return": top, "success": 0.0, "episodes": 1}]}
+
+
+@pytest.fixture
+def fake(tmp_path, monkeypatch):
+    """Study presets from tmp_path/studies; `lerobot train` writes a protocol.json (top-3 mean 100 x seed),
+    recording each run it trains; the working directory is tmp_path (runs/, docs/results/runs/)."""
+    studies = tmp_path / "studies"
+    studies.mkdir()
+    shipped = presets.preset_dir
+    monkeypatch.setattr(presets, "preset_dir", lambda kind: studies if kind == "study" else shipped(kind))
+    monkeypatch.chdir(tmp_path)
+    trained = []
+
+    def lerobot_train(args, passthrough):
+        out = Path(args["output_dir"])
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "protocol.json").write_text(json.dumps(summary(100.0 * int(args["seed"]))))
+        trained.append(out.name)
+        return 0
+
+    monkeypatch.setattr(train, "run", lerobot_train)
+    monkeypatch.setattr(study, "make_dataset", lambda study_, data: True)
+    dataset = SimpleNamespace(root=tmp_path, metadata={"env": {}})
+    monkeypatch.setattr(study, "resolve_dataset", lambda selection: dataset)
+    monkeypatch.setattr(study, "dataset_record", lambda root: {})
+    monkeypatch.setattr(study, "oracle_on_eval_seeds", lambda *args: None)
+    monkeypatch.setattr(study, "estimated_run_s", lambda args: 600.0)
+
+    def write(name: str, preset: dict) -> None:
+        (studies / f"{name}.yaml").write_text(yaml.safe_dump(preset))
+
+    return SimpleNamespace(write=write, trained=trained)
+
+
+def test_each_run_prints_a_line_as_it_starts_and_ends_with_the_time_left(fake, capsys):
+    fake.write("tiny", {**SOURCE, "description": "tiny"})
+    finished = Path("runs/study-tiny/lfs-seed1")  # finished in an earlier invocation
+    finished.mkdir(parents=True)
+    (finished / "protocol.json").write_text(json.dumps(summary(50.0)))
+    assert main(["study", "study=tiny"]) == 0
+    lines = [x for x in capsys.readouterr().out.splitlines() if x.startswith("run ")]
+    assert lines[0] == "run 1/4 lfs seed 1: reused (finished earlier)"
+    # nothing finished yet in this invocation: lerobot train's estimate (600 s here) x the 3 runs left
+    assert lines[1] == "run 2/4 lfs_aug seed 1: started; about 30.0 min left (estimate)"
+    assert re.fullmatch(r"run 2/4 lfs_aug seed 1: finished in \d+ s, top-3 mean 100\.0; about \d+ s left",
+                        lines[2])
+    assert lines[3] == "run 3/4 lfs seed 2: started"  # a run finished: the rest is timed by it
+    assert re.fullmatch(r"run 4/4 lfs_aug seed 2: finished in \d+ s, top-3 mean 200\.0; none left", lines[6])
+    assert fake.trained == ["lfs_aug-seed1", "lfs-seed2", "lfs_aug-seed2"]
+
+
+def test_a_study_reuses_the_runs_it_shares_with_another_and_trains_only_the_rest(fake, capsys):
+    fake.write("source", SOURCE)
+    fake.write("demos", DEMOS)
+    source = Path("runs/study-source")
+    for run in ("lfs-seed1", "lfs_aug-seed1", "lfs-seed2"):  # lfs_aug seed 2 not finished there
+        (source / run).mkdir(parents=True)
+        (source / run / "protocol.json").write_text(json.dumps(summary(7.0)))
+    for cache in ("oracle.json", "floor.json"):
+        (source / cache).write_text(json.dumps({"return": 1.0}))
+    assert main(["study", "study=demos"]) == 0
+    out = capsys.readouterr().out
+    # the source's 4 demonstrations are this study's 4-demo runs; the 2-demo ones and the missing one train
+    assert sorted(fake.trained) == ["lfs-2demos-seed1", "lfs-2demos-seed2", "lfs_aug-2demos-seed1",
+                                    "lfs_aug-2demos-seed2", "lfs_aug-4demos-seed2"]
+    here = Path("runs/study-demos")
+    for run in ("lfs-seed1", "lfs_aug-seed1", "lfs-seed2"):
+        copied = here / run.replace("-seed", "-4demos-seed")
+        assert (copied / "protocol.json").read_bytes() == (source / run / "protocol.json").read_bytes()
+        assert json.loads((copied / "reused.json").read_text()) == {"from": str(source / run)}
+    assert (here / "oracle.json").read_bytes() == (source / "oracle.json").read_bytes()
+    assert (here / "floor.json").is_file()
+    assert "run 3/8 lfs 4 demos seed 1: reused from study source (runs/study-source/lfs-seed1)" in out
+    written = json.loads((here / "study.json").read_text())["results"]
+    assert [r["top_k_mean"] for r in written["lfs"] if r["demos"] == 4] == [7.0, 7.0]
+    # again: nothing trains, the copies are read back
+    fake.trained.clear()
+    assert main(["study", "study=demos"]) == 0
+    assert fake.trained == []
+    assert "run 3/8 lfs 4 demos seed 1: reused (copied earlier from runs/study-source/lfs-seed1)" in \
+        capsys.readouterr().out
+
+
+def test_committed_records_are_reused_where_runs_has_none(fake):
+    fake.write("source", SOURCE)
+    fake.write("demos", DEMOS)
+    committed = Path("docs/results/runs/study-source/lfs-seed2")
+    committed.mkdir(parents=True)
+    (committed / "protocol.json").write_text(json.dumps(summary(3.0)))
+    demos = load_preset("study", "demos")
+    assert study.reuse_source(demos, Path("elsewhere/study-demos"), "lfs", 2, 4) == committed
+    assert study.reuse_source(demos, Path("elsewhere/study-demos"), "lfs", 2, 2) is None  # other data
+    assert study.reuse_source(demos, Path("elsewhere/study-demos"), "lfs", 1, 4) is None  # not finished
+    # an unfinished study's report reads it in place
+    record = study.finished_record("demos", Path("elsewhere/study-demos"))
+    assert [r["top_k_mean"] for r in record["results"]["lfs"]] == [3.0]
+
+
+def test_a_test_domain_the_other_study_did_not_evaluate_runs_on_its_linked_checkpoints(fake, monkeypatch):
+    fake.write("source", SOURCE)
+    fake.write("domains", {**SOURCE, "description": "domains", "policies": ["lfs"], "seeds": [1, 2],
+                           "eval_domains": ["none", "color_hard"], "reuse_runs_from": "source"})
+    source = Path("runs/study-source")
+    (source / "lfs-seed1" / "checkpoints" / "000001").mkdir(parents=True)  # trained here: checkpoints
+    (source / "lfs-seed2").mkdir(parents=True)  # its record only (a committed one): cannot be evaluated
+    for run in ("lfs-seed1", "lfs-seed2"):
+        (source / run / "protocol.json").write_text(json.dumps(summary(7.0)))
+    evaluated = []
+
+    def in_domain(run_dir, env, domain, *args):
+        checkpoints = run_dir / "checkpoints"
+        evaluated.append((run_dir.name, domain, sorted(p.name for p in checkpoints.iterdir())
+                          if checkpoints.exists() else []))
+        return summary(1.0)
+
+    monkeypatch.setattr(study, "evaluate_in_domain", in_domain)
+    assert main(["study", "study=domains"]) == 0
+    assert fake.trained == ["lfs-seed2"]
+    link = Path("runs/study-domains/lfs-seed1/checkpoints")
+    assert link.is_symlink() and link.resolve() == (source / "lfs-seed1" / "checkpoints").resolve()
+    assert evaluated == [("lfs-seed1", "color_hard", ["000001"]), ("lfs-seed2", "color_hard", [])]
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    ({"train": {**TRAIN, "epochs": 2}}, "trains with"),
+    ({"dataset": "dmc_walker_stand"}, "trains on dmc_walker_stand"),
+    ({"collect": {"image_size": 64, "episode_length": 12, "episodes": 4}}, "has collect:"),
+    ({"collect": {**BASE["collect"], "episodes": 3}}, "trains on 3 demonstrations, not one of demos"),
+])
+def test_reuse_needs_the_same_data_and_training(fake, change, message):
+    fake.write("source", {**SOURCE, **change})
+    with pytest.raises(PresetError, match=message):
+        study.check_study("demos", DEMOS)
+
+
+def test_the_shipped_studies_that_share_runs_say_so():
+    for name, source in (("data_efficiency_walker_stand", "table2_walker_stand"),
+                         ("data_efficiency_finger_spin", "robustness_finger_spin"),
+                         ("robustness_walker_stand", "table2_walker_stand")):
+        preset = load_preset("study", name)
+        assert preset["reuse_runs_from"] == source
+        study.check_study(name, preset)  # the same data and training keys
+    # the committed data-efficiency 100-demo records are those studies' records, byte for byte
+    committed = Path(__file__).resolve().parents[2] / "docs" / "results" / "runs"
+    for name, source in (("data_efficiency_walker_stand", "table2_walker_stand"),
+                         ("data_efficiency_finger_spin", "robustness_finger_spin")):
+        for policy in ("lfs", "lfs_aug"):
+            ours = committed / f"study-{name}" / f"{policy}-100demos-seed1" / "protocol.json"
+            theirs = committed / f"study-{source}" / f"{policy}-seed1" / "protocol.json"
+            assert ours.read_bytes() == theirs.read_bytes()
