@@ -140,3 +140,30 @@ def t_interval_n(values: list[float]) -> tuple[float, float, float]:
     mean = sum(values) / n
     half = t.ppf(0.975, n - 1) * math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1)) / math.sqrt(n)
     return mean, mean - half, mean + half
+
+
+def test_the_report_goes_under_runs_and_reads_committed_records_in_place(tmp_path, monkeypatch, capsys):
+    """A fresh clone: no runs/study-<preset>, the committed records read where they are, the report written
+    under runs/reports/; output_dir=docs/results rewrites the committed report; runs/ wins when it exists."""
+    monkeypatch.chdir(tmp_path)
+    committed = tmp_path / "docs" / "results" / "runs" / "study-reacher_cpu"
+    committed.mkdir(parents=True)
+    (committed / "study.json").write_text(json.dumps(REACHER))
+    assert main(["report", "studies=reacher_cpu"]) == 0
+    out = capsys.readouterr().out
+    assert "reading the committed records in docs/results/runs/study-reacher_cpu" in out
+    written = (tmp_path / "runs" / "reports" / "table2_cpu.md").read_text()
+    assert cell(t_interval([600.0, 650.0, 700.0])) in written
+    assert not (tmp_path / "docs" / "results" / "table2_cpu.md").exists()
+    assert main(["report", "studies=reacher_cpu", "output_dir=docs/results"]) == 0
+    rewritten = (tmp_path / "docs" / "results" / "table2_cpu.md").read_text().splitlines()
+    assert rewritten[1:] == written.splitlines()[1:]  # the same report; its first line, the command
+    local = tmp_path / "runs" / "study-reacher_cpu"
+    local.mkdir()
+    other = study("dmc_reacher_easy", "return", lfs=[1.0, 2.0, 3.0], aug=[10.0, 20.0, 30.0], oracle=None)
+    (local / "study.json").write_text(json.dumps(other))
+    capsys.readouterr()
+    assert main(["report", "studies=reacher_cpu"]) == 0
+    assert "committed" not in capsys.readouterr().out
+    report = (tmp_path / "runs" / "reports" / "table2_cpu.md").read_text()
+    assert cell(t_interval([10.0, 20.0, 30.0])) in report

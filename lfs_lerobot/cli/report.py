@@ -1,5 +1,9 @@
 """`lerobot report studies=<preset>,<preset>,... [name=...] [output_dir=docs/results]`: the Table 2 report,
-or Table 3's (studies with `eval_domains`) or the data-efficiency one (studies with `demos`)."""
+or Table 3's (studies with `eval_domains`) or the data-efficiency one (studies with `demos`).
+
+It writes under runs/reports/ unless told otherwise (`output_dir=docs/results` rewrites the committed
+report), and reads each study's records from runs/study-<preset>, or, where that does not exist, in place
+from the committed docs/results/runs/study-<preset> (a fresh clone's)."""
 
 from __future__ import annotations
 
@@ -12,6 +16,8 @@ from lfs_lerobot.cli.args import Command
 from lfs_lerobot.cli.resolve import env_settings
 from lfs_lerobot.presets import PresetError, load_preset
 
+DEFAULT_OUTPUT_DIR = "runs/reports"
+
 COMMAND = Command(
     name="report",
     summary="Rebuild a report from finished studies, without training (Markdown tables with 95% confidence "
@@ -20,10 +26,12 @@ COMMAND = Command(
     "data-efficiency studies (demos) normalized return against demonstrations (table, line plot).",
     keys={
         "studies": "comma-separated study presets of one kind, one per task",
-        "study_dirs": "comma-separated study folders, in the same order (default: runs/study-<preset>)",
+        "study_dirs": "comma-separated study folders, in the same order (default: runs/study-<preset>, or "
+                      "the committed docs/results/runs/study-<preset> where runs/ has none)",
         "name": "report name: <output_dir>/<name>.md and its PNGs (default: table2_cpu, table3_cpu or "
                 "data_efficiency_cpu)",
-        "output_dir": "where the report goes (default: docs/results)",
+        "output_dir": f"where the report goes (default: {DEFAULT_OUTPUT_DIR}; docs/results: the committed "
+                      "report)",
     },
     required=("studies",),
 )
@@ -35,10 +43,14 @@ FRAME_SEEDS = 3  # evaluation episodes shown per task in the test-domain grid
 
 def run(values: dict[str, str], passthrough: list[str]) -> int:
     from lfs_lerobot import report
+    from lfs_lerobot.cli.study import COMMITTED_RUNS, study_folder
 
     names = [n for n in values["studies"].split(",") if n]
     dirs = [Path(d) for d in values["study_dirs"].split(",")] if "study_dirs" in values else \
-        [Path(f"runs/study-{n}") for n in names]
+        [study_folder(n) for n in names]
+    for folder in dirs:
+        if "study_dirs" not in values and folder.parent == COMMITTED_RUNS:
+            print(f"(runs/{folder.name} does not exist: reading the committed records in {folder})")
     if len(dirs) != len(names):
         raise PresetError(f"study_dirs= names {len(dirs)} folders for {len(names)} studies; give one each.")
     studies, scales = [], []
@@ -70,7 +82,7 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
         for study, folder in zip(studies, dirs, strict=True):
             study["floor"] = floor_on_eval_seeds(study["study"], folder)
     command = shlex.join(["lerobot", "report", *(f"{k}={v}" for k, v in values.items())])
-    out, name = Path(values.get("output_dir", "docs/results")), values.get("name", DEFAULT_NAMES[kind])
+    out, name = Path(values.get("output_dir", DEFAULT_OUTPUT_DIR)), values.get("name", DEFAULT_NAMES[kind])
     note = "; ".join(scales) + "."
     if kind == "robustness":
         from lfs_lerobot.protocol import FIRST_EVAL_SEED  # deferred: LeRobot's evaluation loop and torch
