@@ -158,7 +158,7 @@ def train_estimate(steps: int, side: int, batch_size: int, frame_stack: int, ste
         if note:
             notes.append(note)
     parts["start"] = rates.run_overhead_s
-    how["start"] = "lerobot-train's start, frame cache, compile, evaluator"
+    how["start"] = "start-up: loading, frame cache, compile, evaluator"
     return Estimate(parts, how, notes)
 
 
