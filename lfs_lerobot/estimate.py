@@ -12,7 +12,7 @@ The model, kept to what the table measures:
   at the task's rendering rate, with the envs across the cores (the evaluator's default);
 - a collection: every camera's frame of every step rendered, the workers across the cores, then the
   frames written to video one by one;
-- a fixed start-up cost per run (lerobot-train's start, the frame cache, the compile, the evaluator).
+- a start-up cost per run (and the compile's), and a margin: what a committed run took beyond all that.
 Physics, the oracle and the policy's inference are in the measured evaluation rate only; the
 collection leaves them out (small beside rendering at these sizes, docs/results/speed.md).
 """
@@ -70,11 +70,16 @@ class CpuRates:
     # phase on this machine (adroit_pen, 2 cameras x 100 frames an episode: 1.74 s/episode at 256 px,
     # 1.0 s/episode at 84 px).
     write_s_per_frame: dict[int, float] = field(default_factory=lambda: {84: 0.005, 256: 0.0087})
-    # Per run, what the rates leave out (lerobot-train's start, the frame cache, the compile, the
-    # evaluator's start): the fastest committed 84-px DMC run (docs/results/runs/
-    # study-data_efficiency_finger_spin/lfs_aug-25demos-seed1, 1176 steps, 6 x 10 episodes: 772 s)
-    # less what the rates above give for it (612 s).
-    run_overhead_s: float = 160.0
+    # Per run: lerobot-train's start-up and the evaluator's (two 6-step runs of a 2-episode 32 px dataset
+    # through `lerobot study` here, on a loaded machine: 25 and 37 s in all).
+    start_s: float = 30.0
+    # The ConvNet's one-time compile (compile_encoder): speed.md, 20 s at 84 px (10 at 256).
+    compile_s: float = 20.0
+    # What a real run takes beyond all of the above, as a fraction of training + evaluation: the fastest
+    # committed 84-px DMC run (docs/results/runs/study-data_efficiency_finger_spin/
+    # lfs_aug-25demos-seed1: 1176 compiled steps, 6 x 10 episodes) took 772 s where the rates give
+    # 612 s + 30 s + 20 s. Other jobs on the machine slow every part (most committed runs took longer).
+    margin: float = 0.18
     cores: int = 2
 
 
@@ -157,8 +162,13 @@ def train_estimate(steps: int, side: int, batch_size: int, frame_stack: int, ste
                              f"steps/s ({task}, {side} px, {quality} rendering)")
         if note:
             notes.append(note)
-    parts["start"] = rates.run_overhead_s
-    how["start"] = "start-up: loading, frame cache, compile, evaluator"
+    measured = sum(parts.values())
+    parts["start"] = rates.start_s + (rates.compile_s if step_mode == "compiled" else 0.0)
+    compiled = ", the compile" if step_mode == "compiled" else ""
+    how["start"] = f"lerobot-train's and the evaluator's start-up{compiled}"
+    parts["margin"] = rates.margin * measured
+    how["margin"] = (f"+{100 * rates.margin:.0f}% of training and evaluation (what a committed run took "
+                     "beyond these rates)")
     return Estimate(parts, how, notes)
 
 

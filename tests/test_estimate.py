@@ -16,7 +16,9 @@ STEP_S = {("fp32", 84): 0.524, ("fp32", 256): 8.188, ("compiled", 84): 0.409, ("
           ("bf16", 84): 0.348, ("bf16", 256): 3.381}
 LOADER = 1.16
 EVAL_SPEEDUP = 1.88
-START_S = 160.0
+START_S = 30.0
+COMPILE_S = 20.0
+MARGIN = 1.18  # training and evaluation, +18%
 RENDER = {("reacher_easy", 84, "fast"): 315.2, ("pen", 256, "default"): 16.5, ("pen", 84, "fast"): 225.3}
 
 
@@ -33,8 +35,9 @@ def test_the_table2_reacher_plan_is_the_tables_arithmetic():
     # every epoch: 6 x ceil(1172 / 6) = 1176 steps, compiled (>= 1000 steps), 6 x 10 episodes x 500 steps.
     values = {"policy": "lfs_aug", "dataset": "dmc_reacher_easy", "image_size": "84",
               "render_quality": "fast", "epochs": "6", "eval_every_epochs": "1"}
-    by_hand = (1176 * STEP_S["compiled", 84] * LOADER
-               + 6 * 10 * 500 / (RENDER["reacher_easy", 84, "fast"] * EVAL_SPEEDUP) + START_S)
+    by_hand = MARGIN * (1176 * STEP_S["compiled", 84] * LOADER
+                        + 6 * 10 * 500 / (RENDER["reacher_easy", 84, "fast"] * EVAL_SPEEDUP))
+    by_hand += START_S + COMPILE_S
     assert estimated(values) == pytest.approx(by_hand)
 
 
@@ -48,7 +51,8 @@ def test_side_batch_frames_and_precision_scale_the_measured_step():
     values = {"policy": "lfs", "dataset": "dmc_reacher_easy", "image_size": "84", "render_quality": "fast",
               "steps": "100", "eval_every_epochs": "1000", "precision": "bf16"}
     one_evaluation = 10 * 500 / (RENDER["reacher_easy", 84, "fast"] * EVAL_SPEEDUP)
-    assert estimated(values) == pytest.approx(100 * STEP_S["bf16", 84] * LOADER + one_evaluation + START_S)
+    assert estimated(values) == pytest.approx(MARGIN * (100 * STEP_S["bf16", 84] * LOADER + one_evaluation)
+                                              + START_S)  # not compiled: no compile time
 
 
 def test_the_paper_scale_pen_plan_says_try_the_smaller_variant_first(capsys):
@@ -58,12 +62,12 @@ def test_the_paper_scale_pen_plan_says_try_the_smaller_variant_first(capsys):
     # 10000 frames / 256 = 39.06 steps an epoch, 50 evaluations of 79 steps: 3950 steps, compiled
     assert "plan: 3950 steps (10000 frames / batch 256 = 39.06 steps per epoch), a checkpoint every 79 " \
            "steps, 50 evaluation(s) x 25 episodes (protocol=paper)" in out
-    total = (3950 * STEP_S["compiled", 256] * LOADER
-             + 50 * 25 * 100 / (RENDER["pen", 256, "default"] * EVAL_SPEEDUP) + START_S)
+    total = MARGIN * (3950 * STEP_S["compiled", 256] * LOADER
+                      + 50 * 25 * 100 / (RENDER["pen", 256, "default"] * EVAL_SPEEDUP)) + START_S + COMPILE_S
     assert f"estimate on this project's 2-core CPU, rates in lfs_lerobot/estimate.py: {total / 3600:.1f} h" \
         in out
-    small = (3950 * STEP_S["compiled", 84] * LOADER
-             + 50 * 25 * 100 / (RENDER["pen", 84, "fast"] * EVAL_SPEEDUP) + START_S)
+    small = MARGIN * (3950 * STEP_S["compiled", 84] * LOADER
+                      + 50 * 25 * 100 / (RENDER["pen", 84, "fast"] * EVAL_SPEEDUP)) + START_S + COMPILE_S
     assert small < 3600  # 84 px with fast rendering fits the hour: the epochs stay
     assert (f"longer than an hour on a CPU: try the smaller variant first: image_size=84 render_quality=fast "
             f"(estimate {small / 60:.1f} min; its dataset: `lerobot collect dataset=adroit_pen image_size=84 "

@@ -415,7 +415,8 @@ def smaller_variant(values: dict[str, str], env: dict[str, Any], frames: int) ->
 
     total = estimated(keys)
     if total > estimate.HOUR_S:
-        fit = (0.9 * estimate.HOUR_S - estimate.CPU.run_overhead_s) / (total - estimate.CPU.run_overhead_s)
+        fixed = estimate.CPU.start_s + estimate.CPU.compile_s
+        fit = (0.9 * estimate.HOUR_S - fixed) / (total - fixed)
         if "steps" in values:
             keys["steps"] = str(max(1, math.floor(int(values["steps"]) * fit)))
         else:
