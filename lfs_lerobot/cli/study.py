@@ -273,9 +273,11 @@ def oracle_on_eval_seeds(study: dict, selection: dict[str, str], output_dir: Pat
     from lfs_lerobot.cli.resolve import resolve_dataset
     from lfs_lerobot.oracles.factory import make_oracle
 
-    dataset = resolve_dataset(selection)
     preset = load_preset("dataset", study["dataset"])
-    if "oracle" not in preset or not dataset.metadata.get("env"):
+    if "oracle" not in preset:  # teleoperated: no dataset needed to say so (a fresh clone's report)
+        return None
+    dataset = resolve_dataset(selection)
+    if not dataset.metadata.get("env"):
         return None
     oracle = make_oracle(preset["oracle"])
     figure = _on_eval_seeds(oracle.act, dataset.metadata["env"], episodes, oracle.reset)

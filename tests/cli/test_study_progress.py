@@ -174,3 +174,12 @@ def test_the_shipped_studies_that_share_runs_say_so():
             ours = committed / f"study-{name}" / f"{policy}-100demos-seed1" / "protocol.json"
             theirs = committed / f"study-{source}" / f"{policy}-seed1" / "protocol.json"
             assert ours.read_bytes() == theirs.read_bytes()
+
+
+def test_a_teleoperated_studys_records_report_without_its_dataset(tmp_path):
+    """No oracle to run (recorded by teleoperation): a fresh clone's report needs no dataset for it."""
+    run = tmp_path / "study-table2_xarm_reach" / "lfs-seed1"
+    run.mkdir(parents=True)
+    (run / "protocol.json").write_text(json.dumps(summary(0.5)))
+    record = study.finished_record("table2_xarm_reach", run.parent)
+    assert record["oracle"] is None and [r["seed"] for r in record["results"]["lfs"]] == [1]
