@@ -171,6 +171,9 @@ def check_reuse(name: str, study: dict) -> None:
         theirs = {k: v for k, v in (other.get(key) or {}).items() if k != "episodes"}
         if ours != theirs:
             raise PresetError(f"{where} has {key}: {theirs}, this study {ours} (episodes aside).")
+    if "eval_domains" in other and study.get("background_dir") != other.get("background_dir"):
+        raise PresetError(f"{where} evaluates its test domains with background_dir: "
+                          f"{other.get('background_dir')}, this study with {study.get('background_dir')}.")
     episodes = collected_episodes(other)
     if "demos" in study and episodes not in study["demos"]:
         raise PresetError(f"{where} trains on {episodes} demonstrations, not one of demos {study['demos']}.")

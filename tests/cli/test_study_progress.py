@@ -152,6 +152,7 @@ def test_a_test_domain_the_other_study_did_not_evaluate_runs_on_its_linked_check
     ({"dataset": "dmc_walker_stand"}, "trains on dmc_walker_stand"),
     ({"collect": {"image_size": 64, "episode_length": 12, "episodes": 4}}, "has collect:"),
     ({"collect": {**BASE["collect"], "episodes": 3}}, "trains on 3 demonstrations, not one of demos"),
+    ({"eval_domains": ["none", "video"], "background_dir": "/clips"}, "evaluates its test domains with"),
 ])
 def test_reuse_needs_the_same_data_and_training(fake, change, message):
     fake.write("source", {**SOURCE, **change})
