@@ -152,7 +152,7 @@ def train_estimate(steps: int, side: int, batch_size: int, frame_stack: int, ste
     per_step = step_seconds(side, batch_size, frame_stack, step_mode, rates)
     parts["training"] = steps * per_step
     how["training"] = (f"{steps} steps x {per_step:.3f} s (lfs_aug's step at {side} px, batch {batch_size}, "
-                       f"{frame_stack} frames, {step_mode}, loader x{rates.loader_factor})")
+                       f"{frame_stack} frame(s), {step_mode}, loader x{rates.loader_factor})")
     if evaluations:
         fps, note = render_rate(task, side, quality, rates)
         per_s = fps * rates.eval_speedup
