@@ -18,7 +18,8 @@ frame-stack policies' camera and, with use_state, observation.state), LeRobot's 
 caches and returns only those observation features: the other cameras' videos are never decoded,
 and the other observation and `next.*` columns are neither collated nor sent from the loader's
 workers. LeRobot has no switch for this; the plugin learns the keys where LeRobot's dataset factory
-asks the policy config for its frame offsets (`resolve_delta_timestamps`).
+asks the policy config for its frame offsets (`resolve_delta_timestamps`). `LFS_READ_ALL_FEATURES=1`
+reads every feature, as LeRobot does (for comparison: bench/train_loop.py).
 
 On in `lerobot train` (`frame_cache=true`, the default); for plain `lerobot-train`, set
 `LFS_FRAME_CACHE=1` (the plugin reads it when LeRobot imports it). Cache files live under
@@ -43,7 +44,9 @@ from lerobot.datasets.video_utils import FrameTimestampError, decode_video_frame
 from lfs_lerobot.hashing import sha256_file
 from lfs_lerobot.paths import frame_cache_dir
 
-_opened: dict[str, tuple[np.ndarray, float]] = {}
+# (path, inode, mtime, size) -> the video's frames: a video replaced at the same path (re-encoded) is
+# looked up again, by its new sha256, in this process too.
+_opened: dict[tuple[str, int, int, int], tuple[np.ndarray, float]] = {}
 _lock = threading.Lock()
 
 
@@ -72,7 +75,8 @@ def _build(video_path: Path, target: Path) -> None:
 
 def decoded_frames(video_path: str | Path) -> tuple[np.ndarray, float]:
     """(N, C, H, W) uint8 frames of the whole video (memory-mapped) and its average fps."""
-    key = str(video_path)
+    stat = os.stat(video_path)
+    key = (str(video_path), stat.st_ino, stat.st_mtime_ns, stat.st_size)
     with _lock:
         if key not in _opened:
             target = frame_cache_dir() / f"{sha256_file(Path(video_path))}.npy"
@@ -193,7 +197,8 @@ def _resolve_delta_timestamps(cfg, ds_meta):
     """LeRobot's, limited to the observation features the policy config reads (`read_keys`)."""
     global _read_keys
     read_keys = getattr(cfg, "read_keys", None)
-    _read_keys = set(read_keys(ds_meta.features)) if callable(read_keys) else None
+    every = not callable(read_keys) or os.environ.get("LFS_READ_ALL_FEATURES") == "1"
+    _read_keys = None if every else set(read_keys(ds_meta.features))
     deltas = _plain_resolve_delta_timestamps(cfg, ds_meta)
     return None if deltas is None else {k: v for k, v in deltas.items() if _read(k)} or None
 

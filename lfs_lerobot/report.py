@@ -68,6 +68,32 @@ def metric_scale(metric: str) -> float:
     return 100.0 if metric == "success" else 1.0  # success rates are shown in percent, as the paper
 
 
+def encoder_note(runs: list[dict[str, Any]], policy: str = "") -> str | None:
+    """The pre-trained encoder of a policy's runs, from their provenance (the checkpoint's encoder.json):
+    its name (unless the policy is named by it), its weights' sha256 (first 12 digits; random ones said
+    so) and license, where known."""
+    record = next((r["provenance"]["encoder"] for r in runs if (r.get("provenance") or {}).get("encoder")),
+                  None)
+    if not record:
+        return None
+    sha = record.get("weights_sha256")
+    weights = ("random weights" if record.get("random_weights") else "weights") + \
+        (f" sha256 {sha[:12]}" if sha else " unknown")
+    name = [] if record.get("encoder") == policy else [str(record.get("encoder"))]
+    return "; ".join([*name, weights, f"license: {record.get('license') or 'unknown'}"])
+
+
+def policy_labels(studies: list[dict[str, Any]]) -> dict[str, str]:
+    """policy -> its row label: the policy, and its encoder's note where it has one."""
+    labels: dict[str, str] = {}
+    for study in studies:
+        for policy, runs in study["results"].items():
+            note = encoder_note(runs, policy)
+            if note and policy not in labels:
+                labels[policy] = f"{policy} ({note})"
+    return labels
+
+
 def _fmt(mean: float, low: float, high: float, digits: int = 1) -> str:
     if math.isnan(low):
         return f"{mean:.{digits}f}"
@@ -88,7 +114,17 @@ def task_rows(study: dict[str, Any]) -> dict[str, Any]:
             "values": values, "interval": mean_interval(values) if values else None,
             "wall_s": [r.get("wall_s") for r in runs],
             "curves": [[(e["epoch"], e[metric] * scale) for e in r["evaluations"]] for r in runs],
+            # lerobot-train's loss, mean since the previous checkpoint (records from before it: none)
+            "losses": [[(e["epoch"], e["train_loss"]) for e in r["evaluations"] if "train_loss" in e]
+                       for r in runs],
         }
+    row["others"] = {}
+    for policy, runs in results.items():  # beside lfs / lfs_aug: pre-trained encoders, other presets
+        if policy not in POLICIES:
+            values = [r["top_k_mean"] * scale for r in runs]
+            note = encoder_note(runs, policy)
+            row["others"][policy] = {"values": values, "interval": mean_interval(values) if values else None,
+                                     "label": f"{policy} ({note})" if note else policy}
     control, treated = (row["policies"][p]["values"] for p in POLICIES)
     row["difference"] = difference_interval(treated, control) if treated and control else None
     oracle = study.get("oracle")
@@ -130,34 +166,73 @@ def table(rows: list[dict[str, Any]], scale_note: str) -> str:
         "Paper columns: Table 2 of the paper (100 demos, 100 epochs, 5 seeds, GPU). "
         f"This table: {scale_note}",
     ]
-    return "\n".join(lines)
+    return "\n".join(lines + _other_policies(rows))
+
+
+def _other_policies(rows: list[dict[str, Any]]) -> list[str]:
+    """The studies' other policies (pre-trained encoders with their name, weights hash and license)."""
+    others = [(row, policy, cell) for row in rows for policy, cell in row.get("others", {}).items()]
+    if not others:
+        return []
+    lines = ["", "Other policies of these studies (a pre-trained encoder: its name; the sha256 of its "
+             "weights as trained from; its license):", "", "| task | policy | mean [95% CI] | seeds |",
+             "|---|---|---|---|"]
+    for row, _, cell in others:
+        lines.append(f"| {row['task']} | {cell['label']} | "
+                     f"{_fmt(*cell['interval']) if cell['interval'] else '-'} | {len(cell['values'])} |")
+    return lines
+
+
+def _band(ax, curves: list[list[tuple[float, float]]], label: str) -> None:
+    """Mean over the runs' curves (cut to the shortest) with a min-max band."""
+    length = min(len(c) for c in curves)
+    epochs = np.array([e for e, _ in curves[0][:length]])
+    values = np.array([[v for _, v in c[:length]] for c in curves])
+    ax.plot(epochs, values.mean(0), marker="o", label=label)
+    if len(curves) > 1:
+        ax.fill_between(epochs, values.min(0), values.max(0), alpha=0.2)
 
 
 def plot_curves(rows: list[dict[str, Any]], path: Path) -> Path:
+    """A panel per task of the metric at every checkpoint; below it, where the records hold it, the
+    training loss over the same epochs."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, len(rows), figsize=(max(5.0, 4.2 * len(rows)), 3.2), squeeze=False)
-    for ax, row in zip(axes[0], rows, strict=True):
+    with_loss = any(all(row["policies"][p]["losses"]) and row["policies"][p]["losses"]
+                    for row in rows for p in POLICIES)
+    panels = 2 if with_loss else 1
+    fig, axes = plt.subplots(panels, len(rows), figsize=(max(5.0, 4.2 * len(rows)), 3.2 * panels),
+                             squeeze=False, sharex="col")
+    for column, row in enumerate(rows):
+        ax = axes[0][column]
         for policy in POLICIES:
-            curves = row["policies"][policy]["curves"]
-            if not curves:
-                continue
-            length = min(len(c) for c in curves)
-            epochs = np.array([e for e, _ in curves[0][:length]])
-            values = np.array([[v for _, v in c[:length]] for c in curves])
-            mean = values.mean(0)
-            ax.plot(epochs, mean, marker="o", label=policy)
-            if len(curves) > 1:
-                ax.fill_between(epochs, values.min(0), values.max(0), alpha=0.2)
+            if row["policies"][policy]["curves"]:
+                _band(ax, row["policies"][policy]["curves"], policy)
         ax.set_title(row["task"])
-        ax.set_xlabel("epoch")
         ax.set_ylabel("success %" if row["metric"] == "success" else "return")
-        ax.grid(alpha=0.3)
-        ax.legend()
-    fig.suptitle("Metric at every evaluated checkpoint: mean over seeds, band = min-max", fontsize=9)
+        if with_loss:
+            loss_ax = axes[1][column]
+            for policy in POLICIES:
+                losses = row["policies"][policy]["losses"]
+                if losses and all(losses):
+                    _band(loss_ax, losses, policy)
+            if not loss_ax.lines:
+                loss_ax.text(0.5, 0.5, "no training loss recorded", ha="center", va="center",
+                             transform=loss_ax.transAxes, fontsize=8)
+            loss_ax.set_ylabel("training loss (MSE)")
+            loss_ax.set_yscale("log" if loss_ax.lines else "linear")
+        for a in axes[:, column]:
+            a.grid(alpha=0.3)
+            if a.lines:
+                a.legend()
+        axes[-1][column].set_xlabel("epoch")
+    title = "Metric at every evaluated checkpoint"
+    if with_loss:
+        title += "; below, lerobot-train's loss, mean since the previous checkpoint"
+    fig.suptitle(title + ": mean over seeds, band = min-max", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=80)
     plt.close(fig)
@@ -295,7 +370,7 @@ def robustness_rows(studies: list[dict[str, Any]], max_return: float = 1000.0) -
                           for p, by_domain in values[task].items()}
     pooled = {p: {d: pool_tasks([by_policy.get(p, {}).get(d, []) for by_policy in values.values()])
                   for d in domains} for p in policies}
-    return {"domains": domains, "policies": policies,
+    return {"domains": domains, "policies": policies, "labels": policy_labels(studies),
             "pooled": {p: _intervals(by_domain) for p, by_domain in pooled.items()},
             "per_task": per_task, "floor": floors(studies, max_return)}
 
@@ -305,8 +380,9 @@ def robustness_table(rows: dict[str, Any], tasks: list[str], scale_note: str) ->
     tested = [d for d in domains if d in PAPER_TABLE3]
     head = ["policy", *(DOMAIN_NAMES.get(d, d) for d in domains), *(f"paper {d}" for d in tested), "runs"]
     lines = ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
+    labels = rows.get("labels", {})
     for policy in rows["policies"]:
-        cells = [policy]
+        cells = [labels.get(policy, policy)]
         for d in domains:
             interval = rows["pooled"][policy][d]["interval"]
             cells.append(_fmt(*interval) if interval else "-")
@@ -338,7 +414,8 @@ def robustness_table(rows: dict[str, Any], tasks: list[str], scale_note: str) ->
     ]
     for task in tasks:
         for policy, by_domain in rows["per_task"][task].items():
-            lines.append(f"| {task} | {policy} | " + " | ".join(_fmt(*by_domain[d]) for d in domains) + " |")
+            cells = " | ".join(_fmt(*by_domain[d]) for d in domains)
+            lines.append(f"| {task} | {labels.get(policy, policy)} | {cells} |")
         lines += _floor_line(task, _floor_of(floor, task), len(domains))
     return "\n".join(lines)
 
@@ -441,7 +518,8 @@ def data_efficiency_rows(studies: list[dict[str, Any]], max_return: float = 1000
                 per_task[task][policy][run["demos"]].append(normalized(run, "none", max_return))
     pooled = {p: {n: pool_tasks([by_policy.get(p, {}).get(n, []) for by_policy in per_task.values()])
                   for n in counts} for p in policies}
-    return {"demos": counts, "policies": policies, "pooled": {p: _intervals(v) for p, v in pooled.items()},
+    return {"demos": counts, "policies": policies, "labels": policy_labels(studies),
+            "pooled": {p: _intervals(v) for p, v in pooled.items()},
             "per_task": {t: {p: _intervals(v) for p, v in by_policy.items()}
                          for t, by_policy in per_task.items()},
             "floor": floors(studies, max_return)}
@@ -456,11 +534,11 @@ def data_efficiency_table(rows: dict[str, Any], scale_note: str) -> str:
     lines = ["| task | policy | " + " | ".join(f"{n} demos" for n in counts) + " |",
              "|---|---|" + "---|" * len(counts)]
     groups = [("all tasks", rows["pooled"]), *rows["per_task"].items()]
-    floor = rows["floor"]
+    floor, labels = rows["floor"], rows.get("labels", {})
     for task, by_policy in groups:
         for policy, by_count in by_policy.items():
             cells = [_fmt(*by_count[n]["interval"]) if by_count[n]["interval"] else "-" for n in counts]
-            lines.append(f"| {task} | {policy} | " + " | ".join(cells) + " |")
+            lines.append(f"| {task} | {labels.get(policy, policy)} | " + " | ".join(cells) + " |")
         lines += _floor_line(task, _floor_of(floor, task), len(counts))
     lines += [
         "",

@@ -65,6 +65,19 @@ def preset(kind: str) -> Value:
     return Value(f"a {kind} preset", check)
 
 
+def dataset_preset_or_hub_id() -> Value:
+    """`dataset=`: a dataset preset, or a Hub dataset id owner/name (LeRobot's datasets; docs/hub.md)."""
+    def check(text: str) -> None:
+        if "/" not in text:
+            load_preset("dataset", text)  # PresetError names the valid presets
+            return
+        from lfs_lerobot.hub import is_repo_id  # deferred: huggingface_hub, for a repo id only
+
+        if not is_repo_id(text):
+            raise ValueError("not a dataset preset, nor a Hub dataset id owner/name")
+    return Value("a dataset preset, or a Hub dataset id owner/name", check)
+
+
 def existing(what: str = "file or folder") -> Value:
     def check(text: str) -> None:
         path = Path(text).expanduser()
@@ -124,7 +137,9 @@ def new_file(suffix: str) -> Value:
 
 
 def _repo_id(text: str) -> None:
-    if not re.fullmatch(r"[\w.-]+/[\w.-]+", text):
+    from lfs_lerobot.hub import is_repo_id  # deferred, as in dataset_preset_or_hub_id
+
+    if not is_repo_id(text):
         raise ValueError
 
 
@@ -167,6 +182,12 @@ def _distraction(text: str) -> None:
         raise ValueError
 
 
+def _encoder(text: str) -> None:
+    from lfs_lerobot.encoders.registry import check_spec  # deferred: timm, torch (seconds)
+
+    check_spec(text)  # EncoderError (a ValueError) says what is wrong
+
+
 def _background_dir(text: str) -> None:
     from lfs_lerobot.envs.distraction import background_problem
 
@@ -184,7 +205,7 @@ WRITABLE_FOLDER = writable_folder()
 IMAGE_SIZE = integer(MIN_IMAGE_SIZE, MAX_IMAGE_SIZE, " (pixels; LeRobot's video encoder needs at least 25)")
 # What each key accepts, the same in every subcommand unless the command says otherwise (Command.values).
 VALUES: dict[str, Value] = {
-    "dataset": preset("dataset"), "policy": preset("policy"), "robot": preset("robot"),
+    "dataset": dataset_preset_or_hub_id(), "policy": preset("policy"), "robot": preset("robot"),
     "study": preset("study"), "augment": preset("policy"),
     "episodes": integer(1), "workers": integer(1), "seed": integer(0), "steps": integer(1),
     "epochs": integer(1), "batch_size": integer(1), "num_workers": integer(0),
@@ -203,6 +224,9 @@ VALUES: dict[str, Value] = {
     "render_quality": Value("a render setting (default or fast)", _render_quality),
     "distraction": DISTRACTION,
     "background_dir": Value("a folder of videos or images", _background_dir),
+    "encoder": Value("pvr, mvp, r3m, timm:<model>, hf:<repo id or folder>, <module>:<factory> or "
+                     "<file.py>:<factory>", _encoder),
+    "encoder_feature": one_of("pooler_output", "cls", "mean"),
 }
 
 

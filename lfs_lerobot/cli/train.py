@@ -12,6 +12,7 @@ import dataclasses
 import enum
 import json
 import math
+import os
 import shlex
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,13 +20,15 @@ from typing import Any
 
 from lerobot.configs import PreTrainedConfig
 
-from lfs_lerobot import estimate, protocol, train_loss
+from lfs_lerobot import estimate, hub, protocol, train_loss
 from lfs_lerobot.cli.args import Command, as_bool, as_float, as_int, as_precision, flag_value
 from lfs_lerobot.cli.resolve import DatasetRef, collect_command, env_settings, resolve_dataset
+from lfs_lerobot.cli.resolve import dataset_preset as dataset_preset_of
+from lfs_lerobot.encoders.spec import absolute, parse_encoder
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.plugin import register_all
 from lfs_lerobot.policies.lfs.configuration_lfs import LfsConfig
-from lfs_lerobot.policies.pretrained.configuration_pretrained import ENCODER_NAMES
+from lfs_lerobot.policies.pretrained.configuration_pretrained import PRETRAINED_TYPES
 from lfs_lerobot.presets import PresetError, load_preset
 from lfs_lerobot.protocol import ProtocolConfig, Schedule
 
@@ -37,7 +40,8 @@ COMMAND = Command(
     "protocol=final evaluates the last checkpoint only, on the same fixed seeds.",
     keys={
         "policy": "policy preset",
-        "dataset": "dataset preset",
+        "dataset": "dataset preset, or a Hub dataset id owner/name made by `lerobot collect` / `record` "
+                   "(LeRobot's copy in $HF_LEROBOT_HOME, downloaded unless HF_HUB_OFFLINE=1; docs/hub.md)",
         "root": "dataset folder (default: $HF_LEROBOT_HOME/lfs/<dataset>[-overrides])",
         "image_size": "select the dataset collected at this frame size",
         "episode_length": "select the dataset collected with this episode length",
@@ -56,12 +60,20 @@ COMMAND = Command(
         "protocol": "paper (evaluate every eval_every_epochs, top-3 mean) or final (once, at the end)",
         "eval_every_epochs": "epochs between evaluations, with protocol=paper",
         "eval_episodes": "episodes per evaluation",
+        "encoder": "policy=frozen / frozen_ft / frozen_ft_aug: the encoder, timm:<model>, hf:<repo id or "
+                   "folder> (the hf extra), <module>:<factory> or <file.py>:<factory> "
+                   "(docs/benchmark_your_representation.md), or pvr, mvp, r3m",
+        "encoder_feature": "hf: encoders: pooler_output (default where the model has one), cls or mean",
         "encoder_weights": "pre-trained encoders: the checkpoint in its published format (PVR fused: a "
-                           "folder of its files; default: download the published file)",
+                           "folder of its files; timm, hf, factories: a state dict; default: download the "
+                           "published file, timm's or the Hub's weights)",
         "random_weights": "pre-trained encoders: true runs with a random encoder (marked in config.json)",
         "explain": "true: print every value of the run and where it came from, then stop",
         "frame_cache": "true (default): decode each video once, whole, and train on frames read from "
                        "that cache (lfs_lerobot/frame_cache.py; the same frames); false: seek in the video",
+        "push": "true: LeRobot pushes the trained policy to the Hub at the end (--policy.push_to_hub=true; "
+                "needs repo_id= or $HF_USER; docs/hub.md)",
+        "repo_id": "with push=true: the policy's Hub id (default: $HF_USER/<run folder name>)",
         "resume": "true: continue the interrupted run in output_dir from its last checkpoint (LeRobot's "
                   "--resume=true), then evaluate the checkpoints not yet evaluated; the same other keys",
     },
@@ -128,16 +140,31 @@ def defaults(config_class: type, own_fields_only: bool = False) -> dict[str, Any
     return values
 
 
+ENCODER_KEYS = ("encoder", "encoder_feature", "encoder_weights", "random_weights")
+
+
+def is_pretrained_type(policy_type: str) -> bool:
+    return policy_type.split("_")[0] in PRETRAINED_TYPES
+
+
 def encoder_overrides(policy_type: str, values: dict[str, str]) -> dict[str, object]:
-    """`encoder_weights=` / `random_weights=` as policy fields, for the pre-trained-encoder types only."""
-    wanted = [key for key in ("encoder_weights", "random_weights") if key in values]
+    """`encoder=` / `encoder_feature=` / `encoder_weights=` / `random_weights=` as policy fields, for the
+    pre-trained-encoder types only (`encoder=`: the `frozen` types')."""
+    wanted = [key for key in ENCODER_KEYS if key in values]
     if not wanted:
         return {}
-    if policy_type.split("_")[0] not in ENCODER_NAMES:
+    if not is_pretrained_type(policy_type):
         raise PresetError(f"{' and '.join(wanted)} apply to pre-trained-encoder policies "
-                          f"({', '.join(ENCODER_NAMES)} and their _ft / _ft_aug variants), "
+                          f"({', '.join(PRETRAINED_TYPES)} and their _ft / _ft_aug variants), "
                           f"not {policy_type}.")
     overrides: dict[str, object] = {}
+    if "encoder" in values:
+        if policy_type.split("_")[0] != "frozen":
+            raise PresetError(f"encoder={values['encoder']}: picks the encoder of policy types frozen, "
+                              f"frozen_ft and frozen_ft_aug; {policy_type} has its own.")
+        overrides["encoder"] = absolute(values["encoder"])
+    if "encoder_feature" in values:
+        overrides["encoder_feature"] = values["encoder_feature"]
     if "encoder_weights" in values:
         path = Path(values["encoder_weights"]).expanduser().resolve()
         if not path.exists():
@@ -164,7 +191,7 @@ class RunSettings:
 
     def __init__(self, values: dict[str, str]):
         register_all()  # the policy types' configs, also when called outside `lerobot` (scripts, tests)
-        self.policy_preset, self.dataset_preset = values["policy"], values["dataset"]
+        self.policy_preset, self.dataset_preset = values["policy"], dataset_preset_of(values)
         policy_preset = load_preset("policy", self.policy_preset)
         dataset_preset = load_preset("dataset", self.dataset_preset)
         presets = [(f"policy preset {self.policy_preset}", policy_preset),
@@ -185,6 +212,8 @@ class RunSettings:
         cli = {field: parse(values, key, None) if parse else values[key]
                for key, (field, parse) in POLICY_KEYS.items() if key in values}
         self._layer(self.policy, cli | encoder_overrides(policy_type, values), COMMAND_LINE)
+        if is_pretrained_type(policy_type):
+            self._check_encoder()
 
         self.training = self._defaults(defaults(TrainingConfig), "TrainingConfig default")
         self.protocol = self._defaults(defaults(ProtocolConfig), "ProtocolConfig default")
@@ -201,6 +230,21 @@ class RunSettings:
         self._layer(self.training, {k: as_int(values, k) for k in TRAINING_KEYS if k in values}, COMMAND_LINE)
         cli = {k: values[k] if k == "protocol" else as_int(values, k) for k in PROTOCOL_KEYS if k in values}
         self._layer(self.protocol, cli, COMMAND_LINE)
+
+    def encoder_options(self) -> dict[str, Any]:
+        """The pre-trained encoder's policy fields (registry.check_options / probe's arguments)."""
+        get = {k: s.value for k, s in self.policy.items()}
+        return {"spec": get["encoder"], "weights": get.get("encoder_weights"),
+                "random_weights": bool(get.get("random_weights")), "feature": get.get("encoder_feature")}
+
+    def _check_encoder(self) -> None:
+        encoder = self.policy["encoder"].value
+        if not encoder:
+            raise PresetError(f"policy={self.policy_preset} needs encoder=: timm:<model>, hf:<repo id or "
+                              "folder>, <module>:<factory>, pvr, mvp or r3m.")
+        from lfs_lerobot.encoders.registry import check_options  # deferred: torch, timm
+
+        check_options(**self.encoder_options())
 
     @staticmethod
     def _defaults(values: dict[str, Any], source: str) -> dict[str, Setting]:
@@ -254,9 +298,32 @@ class TrainPlan:
                                                                            for c in cameras]:
                 raise PresetError(f"camera={values['camera']}: the dataset at {self.dataset.root} has "
                                   f"cameras {', '.join(cameras)}; pass one of them.")
-        self.output_dir = Path(values.get("output_dir", f"runs/{values['policy']}{marker}-{self.dataset.name}"
+        encoder = self.settings.policy.get("encoder")
+        label = values["policy"]
+        if "encoder" in values and encoder is not None:
+            label += f"-{parse_encoder(encoder.value).label}"
+        self.output_dir = Path(values.get("output_dir", f"runs/{label}{marker}-{self.dataset.label}"
                                                         f"-seed{self.seed}"))
         self.frame_cache = as_bool(values, "frame_cache", True)
+        self.push = as_bool(values, "push", False)
+        if "repo_id" in values and not self.push:
+            raise PresetError("repo_id= names the Hub repo push=true pushes the policy to; add push=true.")
+
+    @property
+    def policy_repo_id(self) -> str | None:
+        """Where LeRobot pushes the policy at the end of training (--policy.repo_id), with push=true."""
+        if not self.push:
+            return None
+        repo_id = hub.repo_id(self.values, self.output_dir.name, push=True)
+        if not hub.is_repo_id(repo_id):
+            raise PresetError(f"push=true: {repo_id} (from the run folder's name) is not a Hub repo id; pass "
+                              "repo_id=<user>/<name>.")
+        return repo_id
+
+    def push_flags(self) -> list[str]:
+        if self.policy_repo_id is None:
+            return ["--policy.push_to_hub=false"]
+        return ["--policy.push_to_hub=true", f"--policy.repo_id={self.policy_repo_id}"]
 
     def plan_lines(self) -> list[str]:
         env = self.dataset.metadata.get("env") or env_settings(self.dataset.name, self.values)
@@ -273,7 +340,7 @@ class TrainPlan:
         args = [f"--policy.type={policy['type'].value}"]
         args += [f"--policy.{k}={flag_value(s.value)}" for k, s in policy.items()
                  if k != "type" and not s.is_default]
-        args += ["--policy.push_to_hub=false", f"--dataset.repo_id={self.dataset.repo_id}",
+        args += [*self.push_flags(), f"--dataset.repo_id={self.dataset.repo_id}",
                  f"--dataset.root={self.dataset.root}"]
         args += self.env_flags() + (protocol.eval_flags(self.protocol.eval_episodes) if self.has_env else [])
         args += [f"--{k}={flag_value(s.value)}" for k, s in self.settings.training.items() if k != "seed"]
@@ -487,6 +554,12 @@ def resume_args(plan: TrainPlan) -> list[str] | None:
     expected = {"steps": plan.schedule.steps, "save_freq": plan.schedule.save_every, "seed": plan.seed,
                 "batch_size": plan.settings.training["batch_size"].value}
     differ = {k: started.get(k) for k, v in expected.items() if started.get(k) != v}
+    policy = started.get("policy") or {}
+    pushed = policy.get("repo_id") if policy.get("push_to_hub") else None  # LeRobot pushes as it says
+    if pushed != plan.policy_repo_id:
+        started_push = f"push=true repo_id={pushed}" if pushed else "push=false"
+        raise PresetError(f"resume=true: the run in {plan.output_dir} was started with {started_push}; "
+                          "resume it with the same push= and repo_id=.")
     if differ:
         raise PresetError(f"resume=true: the run in {plan.output_dir} was started with "
                           + ", ".join(f"{k}={v}" for k, v in differ.items()) + "; these keys give "
@@ -498,6 +571,37 @@ def resume_args(plan: TrainPlan) -> list[str] | None:
     return [f"--config_path={config_path}", "--resume=true"]
 
 
+# glibc's allocator for lerobot-train and its loader workers: allocations from the heap, never their own
+# mmap, and freed memory kept. By default every tensor above glibc's mmap threshold (32 MB at most) is
+# mapped on allocation and unmapped on free, so each step's activations and gradients (hundreds of MB at
+# batch 256) fault their pages in afresh: a third of training's CPU time was kernel time
+# (docs/results/speed.md, "Kernel time"). The heap keeps its peak instead; the numbers do not change.
+ALLOCATOR_ENV = {"MALLOC_MMAP_MAX_": "0", "MALLOC_TRIM_THRESHOLD_": str(1 << 40)}
+
+
+def probe_encoder(plan: TrainPlan) -> None:
+    """A timm, hf or factory encoder is built here once, as lerobot-train will build it: a wrong weight
+    file, factory contract or unreachable download is then one error (exit 2) before training starts,
+    and a download lands in its cache for the run (the built-in encoders check their files in the run)."""
+    if not is_pretrained_type(plan.settings.policy["type"].value):
+        return
+    options = plan.settings.encoder_options()
+    if parse_encoder(options["spec"]).source == "builtin":
+        return
+    from lfs_lerobot.encoders.registry import probe
+
+    policy = plan.settings.policy
+    probe(**options, resize=policy["resize_size"].value, crop=policy["crop_size"].value)
+
+
+def frame_cache_env(on: bool) -> dict[str, str] | None:
+    """lerobot-train's environment for `frame_cache=`: off, LFS_FRAME_CACHE=0 where the shell has it on
+    (exported for plain lerobot-train), which lerobot-train would otherwise inherit."""
+    if on:
+        return {"LFS_FRAME_CACHE": "1"}
+    return {"LFS_FRAME_CACHE": "0"} if os.environ.get("LFS_FRAME_CACHE") == "1" else None
+
+
 def run(values: dict[str, str], passthrough: list[str]) -> int:
     if as_bool(values, "explain", False):
         print(explain(values))
@@ -507,9 +611,12 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
         check_output_dir(Path(values["output_dir"]).expanduser(), resume)
     plan = TrainPlan(values)
     check_output_dir(plan.output_dir, resume)
-    # every step's loss recorded beside the run (train_loss.py); the frame cache serves the reads
-    env = {"LFS_FRAME_CACHE": "1"} if plan.frame_cache else {}
-    env[train_loss.ENV] = str((plan.output_dir / train_loss.FILE_NAME).resolve())
+    if plan.push:
+        hub.check_can_push(plan.policy_repo_id)
+    probe_encoder(plan)
+    # the frame cache serves the reads; every step's loss is recorded beside the run (train_loss.py)
+    env = {**(frame_cache_env(plan.frame_cache) or {}),
+           train_loss.ENV: str((plan.output_dir / train_loss.FILE_NAME).resolve()), **ALLOCATOR_ENV}
     args = resume_args(plan) if resume else plan.lerobot_train_args()
     if args is not None:
         print("\n".join(plan.plan_lines()) + ("\n(the whole run; it continues from its last checkpoint)"

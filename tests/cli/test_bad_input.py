@@ -1,5 +1,6 @@
 """Every key of every `lerobot` subcommand given wrong values (wrong type, out of range, unknown name,
-missing or wrong kind of file): exit code 2, one short line naming the key, no traceback, nothing run.
+missing or wrong kind of file): exit code 2, one short line about that key, no traceback, nothing run and
+nothing written (the cases' files, the working directory, $HF_LEROBOT_HOME).
 
 The bad values are written here per key, independently of the CLI's own tables; a key added to a
 subcommand without bad values here fails `test_every_key_of_every_subcommand_has_bad_values`.
@@ -20,7 +21,7 @@ MISSING, A_FILE, A_FOLDER, CHECKPOINT = "<missing>", "<file>", "<folder>", "<che
 
 # key -> wrong values, the same meaning in every subcommand unless BAD_IN overrides it.
 BAD = {
-    "dataset": ["no_such_dataset"], "policy": ["no_such_policy"], "robot": ["no_such_robot"],
+    "dataset": ["no_such_dataset", "a--b/c"], "policy": ["no_such_policy"], "robot": ["no_such_robot"],
     "study": ["no_such_study"], "augment": ["no_such_policy"],
     "episodes": ["ten", "0", "-3", "2.5"], "workers": ["two", "0"], "seed": ["x", "-1"],
     "steps": ["many", "0"], "epochs": ["1.5", "0"], "batch_size": ["big", "0"], "num_workers": ["-1", "a"],
@@ -35,12 +36,19 @@ BAD = {
     "precision": ["fp16", "BF16", "double"],
     "device": ["tpu", "gpu", "cuda:x"], "protocol": ["best"], "task": ["push"], "teleop": ["joystick"],
     "root": [A_FILE], "output_dir": [A_FILE], "encoder_weights": [MISSING],
+    "encoder": ["resnet18", "timm:no_such_model_xyz", "no_such_module_xyz:build", "hf:./no/such/folder",
+                "timm:"],
+    "encoder_feature": ["pooled", "CLS"],
     "oracle_path": [MISSING, A_FOLDER],
     "save": ["out.txt", f"{MISSING}/out.rrd", A_FOLDER + ".rrd"], "viz": ["out.txt", f"{MISSING}/out.rrd"],
     "repo_id": ["no_slash", "a/b/c"], "camera": [""],
     "studies": ["no_such_study", "reacher_cpu,nope", "reacher_cpu,"], "study_dirs": [A_FILE, f"{A_FOLDER},"],
     "name": ["a/b", "", ".."], "render_quality": ["best", "FAST"],
     "distraction": ["fog", "Video", "color_hard,video"], "background_dir": [MISSING, A_FILE, A_FOLDER],
+    "web_port": ["0", "70000", "http"], "grpc_port": ["-1", "65536", "grpc"],
+    "seeds": ["one", "1,,2", "1,1", "-1", "1.5", "2,"], "launcher": ["ray", "SLURM"],
+    "max_jobs": ["0", "many"], "wait": ["maybe"], "slurm_partition": ["", "gpu queue"],
+    "slurm_gpus_per_node": ["-1", "two"], "slurm_cpus_per_task": ["0", "x"], "slurm_time_min": ["0", "1h"],
 }
 BAD_IN = {
     ("train", "output_dir"): [A_FOLDER, A_FILE],  # train needs a new folder
@@ -109,17 +117,42 @@ def paths(tmp_path_factory) -> Path:
     return tmp
 
 
+def tree(folder: Path) -> dict[str, tuple[int, int] | None]:
+    """Every path under `folder` with its size and mtime (files) or None (folders)."""
+    if not folder.exists():
+        return {}
+    return {p.relative_to(folder).as_posix(): (p.stat().st_size, p.stat().st_mtime_ns)
+            if p.is_file() else None for p in folder.rglob("*")}
+
+
+@pytest.fixture
+def places(paths, tmp_path, monkeypatch) -> dict[str, Path]:
+    """Where a command could write: the cases' files, the working directory (runs/, docs/results/ are
+    relative to it), $HF_LEROBOT_HOME (datasets, caches) and the home LeRobot read at import."""
+    from lerobot.utils.constants import HF_LEROBOT_HOME
+
+    cwd, home = tmp_path / "cwd", tmp_path / "home"
+    cwd.mkdir()
+    home.mkdir()
+    monkeypatch.chdir(cwd)
+    monkeypatch.setenv("HF_LEROBOT_HOME", str(home))
+    return {"cases": paths, "cwd": cwd, "home": home, "lerobot_home": Path(HF_LEROBOT_HOME)}
+
+
 @pytest.mark.parametrize(("name", "key", "bad"), CASES, ids=[f"{n}-{k}={b}" for n, k, b in CASES])
-def test_a_bad_value_is_one_line_naming_the_key_with_exit_code_2(name, key, bad, paths, capsys):
+def test_a_bad_value_is_one_line_naming_the_key_with_exit_code_2(name, key, bad, paths, places, capsys):
     base = {k: _concrete(v, paths) for k, v in BASE[name].items() if k != key}
     value = _concrete(bad, paths)
-    before = sorted(p.relative_to(paths).as_posix() for p in paths.rglob("*"))
+    before = {place: tree(folder) for place, folder in places.items()}
     code = main([name, *(f"{k}={v}" for k, v in base.items()), f"{key}={value}"])
     out, err = capsys.readouterr()
     lines = err.strip().splitlines()
     assert code == 2, (out, err)
     assert len(lines) == 1 and lines[0].startswith("error: "), err
-    assert f"{key}={value}" in lines[0] or f"{key}=" in lines[0], lines[0]
+    # about this key and value first, not another key holding it (`episode` in `episode_length=`) nor
+    # a base key the command checked before it
+    assert lines[0].startswith(f"error: {key}={value}: "), lines[0]
     assert "Traceback" not in err and len(lines[0]) < 600
     assert out == ""  # nothing started (no "Equivalent LeRobot command", no collection)
-    assert sorted(p.relative_to(paths).as_posix() for p in paths.rglob("*")) == before  # nothing written
+    assert {place: tree(folder) for place, folder in places.items()} == before  # nothing written
+    assert not any(places["cwd"].iterdir()) and not any(places["home"].iterdir())

@@ -184,3 +184,20 @@ def test_a_teleoperated_studys_records_report_without_its_dataset(tmp_path):
     (run / "protocol.json").write_text(json.dumps(summary(0.5)))
     record = study.finished_record("table2_xarm_reach", run.parent)
     assert record["oracle"] is None and [r["seed"] for r in record["results"]["lfs"]] == [1]
+
+
+def test_at_another_scale_the_runs_are_reused_from_the_other_study_at_that_scale(fake, capsys):
+    """epochs= on the command line applies to both studies: the other study's runs of that scale (its
+    own folder, runs/study-source-epochs2) are reused; the preset-scale ones are not."""
+    fake.write("source", SOURCE)
+    fake.write("demos", DEMOS)
+    for folder, top in (("runs/study-source", 1.0), ("runs/study-source-epochs2", 9.0)):
+        for run in ("lfs-seed1", "lfs_aug-seed1", "lfs-seed2", "lfs_aug-seed2"):
+            (Path(folder) / run).mkdir(parents=True)
+            (Path(folder) / run / "protocol.json").write_text(json.dumps(summary(top)))
+    assert main(["study", "study=demos", "epochs=2"]) == 0
+    assert sorted(fake.trained) == ["lfs-2demos-seed1", "lfs-2demos-seed2", "lfs_aug-2demos-seed1",
+                                    "lfs_aug-2demos-seed2"]
+    written = json.loads(Path("runs/study-demos-epochs2/study.json").read_text())["results"]
+    assert [r["top_k_mean"] for r in written["lfs"] if r["demos"] == 4] == [9.0, 9.0]
+    assert "reused from study source (runs/study-source-epochs2/lfs-seed1)" in capsys.readouterr().out
