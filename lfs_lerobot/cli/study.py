@@ -14,6 +14,20 @@ Two optional preset keys widen a study:
   larger ones). `epochs` and `eval_every_epochs` are scaled by max(demos) / N, so every run takes the
   same optimizer steps and is evaluated at the same points: only the amount of data changes.
 
+`reuse_runs_from: <other study>` takes the finished runs the two studies share from the other study's
+records (runs/study-<other>, else the committed docs/results/runs/study-<other>) instead of training
+them again: the same dataset preset, collection and training keys (checked), the runs of the same
+policy and seed; for a study with `demos:`, the runs on the other study's number of demonstrations.
+Each run's `protocol.json` (and the `domain_*.json` the other study has) is copied into this study's
+folder, with `reused.json` naming where from, and the other study's `oracle.json` and `floor.json`
+too; a test domain the other study did not evaluate is evaluated on its checkpoints (linked, not
+copied) when it has them, else the run is trained here.
+
+While it runs, one line per run: `run 3/6 lfs_aug seed 2: started`, `... finished in 14.2 min, top-3
+mean 589.5; about 45 min left` (the mean time of the runs finished in this invocation, times the runs
+left; before one has finished, `lerobot train`'s estimate), `run 1/6 lfs seed 1: reused (finished
+earlier)`.
+
 The scale on the command line (`Overrides`, parsed once here): `seeds=` replaces the preset's seeds,
 `epochs=` its `train: epochs`, `image_size=` its `collect:` / `record:` image size (so another dataset
 variant), `device=` where the runs train and evaluate. A study with a scale override writes to its own
@@ -36,7 +50,7 @@ import shlex
 import shutil
 import statistics
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -44,7 +58,8 @@ from lfs_lerobot.cli import collect, launch, record, train
 from lfs_lerobot.cli.args import BOOLEAN, WRITABLE_FOLDER, Command, Value, integer, one_of
 from lfs_lerobot.cli.entries import check_entries, entry_args, folder_of
 from lfs_lerobot.cli.resolve import ENV_OVERRIDES, default_root, resolve_dataset
-from lfs_lerobot.presets import PresetError, load_preset
+from lfs_lerobot.estimate import duration
+from lfs_lerobot.presets import PresetError, UserError, load_preset
 from lfs_lerobot.protocol import FIRST_EVAL_SEED, TOP_K, ProtocolConfig, evaluate_in_domain
 from lfs_lerobot.provenance import dataset_record, versions
 from lfs_lerobot.report import metric_scale
@@ -86,6 +101,18 @@ COMMAND = Command(
             "slurm_gpus_per_node": integer(0), "slurm_cpus_per_task": integer(1),
             "slurm_time_min": integer(1)},
 )
+
+
+# Committed study records (protocol.json, domain_*.json, oracle.json, floor.json; no weights).
+COMMITTED_RUNS = Path("docs/results/runs")
+REUSED = "reused.json"  # in a run folder whose records were copied from another study's
+
+
+def study_folder(name: str) -> Path:
+    """Where study `name`'s records are read: runs/study-<name> when it exists, else the committed
+    docs/results/runs/study-<name> when that does."""
+    local, committed = Path(f"runs/study-{name}"), COMMITTED_RUNS / f"study-{name}"
+    return committed if not local.exists() and committed.exists() else local
 
 
 def _seeds(text: str) -> list[int]:
@@ -155,11 +182,16 @@ def default_output_dir(name: str, preset: dict, overrides: Overrides) -> Path:
     return Path(f"runs/study-{name}{overrides.folder_suffix(preset)}")
 
 
+def overrides_in(output_dir: Path | None) -> Overrides:
+    """The overrides `output_dir` was run with (none where it has no overrides.json)."""
+    file = output_dir / OVERRIDES_FILE if output_dir is not None else None
+    return Overrides.read(json.loads(file.read_text())) if file and file.is_file() else Overrides()
+
+
 def study_of(name: str, output_dir: Path | None = None, overrides: Overrides | None = None) -> dict:
     """Study preset `name` with its overrides: those given, else the ones `output_dir` was run with."""
     if overrides is None:
-        file = output_dir / OVERRIDES_FILE if output_dir is not None else None
-        overrides = Overrides.read(json.loads(file.read_text())) if file and file.is_file() else Overrides()
+        overrides = overrides_in(output_dir)
     return overrides.apply(load_preset("study", name))
 
 
@@ -196,8 +228,9 @@ def table(study: dict, results: dict[str, list[dict]]) -> str:
     return "\n".join(lines)
 
 
-def check_study(name: str, study: dict) -> None:
-    """The preset's keys and values, before anything is collected or trained."""
+def check_study(name: str, study: dict, overrides: Overrides | None = None) -> None:
+    """The preset's keys and values (with the command line's `overrides`, already applied to `study`),
+    before anything is collected or trained."""
     for key in ("description", "dataset", "policies", "seeds"):
         if key not in study:
             raise PresetError(f"Study preset '{name}' has no `{key}:`.")
@@ -226,6 +259,121 @@ def check_study(name: str, study: dict) -> None:
     if demos is not None and (not demos or not all(isinstance(n, int) and n >= 1 for n in demos)
                               or len(set(demos)) != len(demos)):
         raise PresetError(f"Study preset '{name}': demos {demos}: distinct whole numbers >= 1.")
+    if "reuse_runs_from" in study:
+        check_reuse_runs_from(name, study, overrides)
+
+
+def collected_episodes(study: dict) -> int:
+    """The demonstrations of a study without `demos:` (its collect or record keys, else its dataset's)."""
+    default = load_preset("dataset", study["dataset"]).get("collect", {}).get("episodes", 100)
+    return int((study.get("collect") or study.get("record") or {}).get("episodes", default))
+
+
+def run_train_keys(study: dict, demos: int | None) -> dict[str, str]:
+    """The `train:` keys of the study's runs on `demos` demonstrations, epochs filled in."""
+    keys = _strings(study.get("train", {}))
+    return demos_schedule(keys, 1, 1) if demos is None else demos_schedule(keys, demos, max(study["demos"]))
+
+
+def other_study(study: dict, overrides: Overrides | None = None) -> dict:
+    """The study `reuse_runs_from` names, at this study's scale: the command line's epochs= and image_size=
+    apply to both (seeds= does not: it changes no run)."""
+    other = load_preset("study", str(study["reuse_runs_from"]))
+    return other if overrides is None else replace(overrides, seeds=None).apply(other)
+
+
+def check_reuse_runs_from(name: str, study: dict, overrides: Overrides | None = None) -> None:
+    """`reuse_runs_from:` names a study whose runs are this study's: the same data, the same training."""
+    source = str(study["reuse_runs_from"])
+    where = f"Study preset '{name}': reuse_runs_from: {source}"
+    if source == name:
+        raise PresetError(f"{where}: a study cannot reuse its own runs.")
+    other = other_study(study, overrides)
+    if "demos" in other:
+        raise PresetError(f"{where} has demos:; reuse the runs of a study without demos.")
+    if other["dataset"] != study["dataset"]:
+        raise PresetError(f"{where} trains on {other['dataset']}, this study on {study['dataset']}.")
+    for key in ("collect", "record"):
+        ours = {k: v for k, v in (study.get(key) or {}).items() if k != "episodes"}
+        theirs = {k: v for k, v in (other.get(key) or {}).items() if k != "episodes"}
+        if ours != theirs:
+            raise PresetError(f"{where} has {key}: {theirs}, this study {ours} (episodes aside).")
+    if "eval_domains" in other and study.get("background_dir") != other.get("background_dir"):
+        raise PresetError(f"{where} evaluates its test domains with background_dir: "
+                          f"{other.get('background_dir')}, this study with {study.get('background_dir')}.")
+    episodes = collected_episodes(other)
+    if "demos" in study and episodes not in study["demos"]:
+        raise PresetError(f"{where} trains on {episodes} demonstrations, not one of demos {study['demos']}.")
+    if "demos" not in study and episodes != collected_episodes(study):
+        raise PresetError(f"{where} trains on {episodes} demonstrations, this study on "
+                          f"{collected_episodes(study)}.")
+    demos = episodes if "demos" in study else None
+    if run_train_keys(study, demos) != run_train_keys(other, None):
+        raise PresetError(f"{where} trains with {run_train_keys(other, None)}; this study's runs on "
+                          f"{episodes} demonstrations with {run_train_keys(study, demos)}.")
+
+
+def _source_folders(study: dict, output_dir: Path, overrides: Overrides | None = None) -> list[Path]:
+    """Where the records of `reuse_runs_from` may be: beside this study's folder, under runs/, committed
+    (the committed ones at the preset's scale only); at another scale, the folder that scale names."""
+    name = str(study["reuse_runs_from"])
+    suffix = overrides.folder_suffix(load_preset("study", name)) if overrides is not None else ""
+    folder = f"study-{name}{suffix}"
+    found: list[Path] = []
+    for candidate in (output_dir.parent / folder, Path("runs") / folder,
+                      *([COMMITTED_RUNS / folder] if not suffix else [])):
+        if candidate.is_dir() and not any(candidate.resolve() == f.resolve() for f in found):
+            found.append(candidate)
+    return found
+
+
+def reuse_source(study: dict, output_dir: Path, policy: str, seed: int, demos: int | None,
+                 overrides: Overrides | None = None) -> Path | None:
+    """The other study's finished run that is this one (`reuse_runs_from`), or None. Its seeds are not
+    checked: a folder may hold more than its preset's (seeds= on the command line)."""
+    if "reuse_runs_from" not in study:
+        return None
+    other = other_study(study, overrides)
+    if policy not in other["policies"]:
+        return None
+    if demos is not None and demos != collected_episodes(other):
+        return None
+    for folder in _source_folders(study, output_dir, overrides):
+        if (folder / run_name(folder_of(policy), seed) / "protocol.json").is_file():
+            return folder / run_name(folder_of(policy), seed)
+    return None
+
+
+def can_reuse(source: Path | None, run_dir: Path, domains: list[str]) -> bool:
+    """Whether the other study's run `source` can stand for `run_dir`: this study has not started the run
+    itself, and each test domain is evaluated there or can be (its checkpoints are there)."""
+    if source is None or run_dir.exists():
+        return False
+    evaluated = all((source / f"domain_{d}.json").is_file() for d in domains)
+    return evaluated or (source / "checkpoints").is_dir()
+
+
+def reuse_run(source: Path, run_dir: Path, domains: list[str]) -> None:
+    """Copies the finished run's records into `run_dir` (`can_reuse`); a test domain it was not evaluated
+    in is evaluated here on its checkpoints, linked."""
+    unevaluated = [d for d in domains if not (source / f"domain_{d}.json").is_file()]
+    run_dir.mkdir(parents=True)
+    for found in [source / "protocol.json", *(source / f"domain_{d}.json" for d in domains)]:
+        if found.is_file():
+            shutil.copy2(found, run_dir / found.name)
+    if unevaluated:  # evaluated here, on the other study's checkpoints (read only)
+        (run_dir / "checkpoints").symlink_to((source / "checkpoints").resolve(), target_is_directory=True)
+    (run_dir / REUSED).write_text(json.dumps({"from": str(source)}, indent=2))
+
+
+def reuse_caches(study: dict, output_dir: Path, overrides: Overrides | None = None) -> None:
+    """The other study's oracle.json and floor.json (the same env and evaluation seeds), where this
+    study has none."""
+    for name in ("oracle.json", "floor.json"):
+        for folder in _source_folders(study, output_dir, overrides):
+            if (folder / name).is_file() and not (output_dir / name).exists():
+                output_dir.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(folder / name, output_dir / name)
 
 
 def demos_schedule(train: dict[str, str], demos: int, most: int) -> dict[str, str]:
@@ -406,12 +554,17 @@ def record_of(spec: RunSpec) -> dict | None:
     return run
 
 
-def results_of(study: dict, specs: list[RunSpec]) -> tuple[dict[str, list[dict]], list[str]]:
-    """The finished runs' records by policy (the study's order), and the names of the others."""
+def results_of(study: dict, specs: list[RunSpec], sources: dict[Path, Path | None] | None = None
+               ) -> tuple[dict[str, list[dict]], list[str]]:
+    """The finished runs' records by policy (the study's order), and the names of the others. `sources`:
+    the `reuse_runs_from` run of each run folder, read in place where the run folder has no record."""
     results: dict[str, list[dict]] = {}
     missing = []
     for spec in specs:
         run = record_of(spec)
+        source = (sources or {}).get(spec.run_dir)
+        if run is None and source is not None and not spec.run_dir.exists():  # not copied yet
+            run = record_of(replace(spec, run_dir=source))
         if run is None:
             missing.append(spec.run_dir.name)
         else:
@@ -424,8 +577,12 @@ def finished_record(name: str, output_dir: Path, values: dict[str, str] | None =
     (none trained here), in the study's order, with the overrides that folder was run with; None when
     none has. `missing`: the runs still to run."""
     study = study_of(name, output_dir)
+    overrides = overrides_in(output_dir)
     data = datasets_of(study, values or {})
-    results, missing = results_of(study, plan_runs(study, output_dir, data, values or {}, []))
+    specs = plan_runs(study, output_dir, data, values or {}, [])
+    sources = {spec.run_dir: reuse_source(study, output_dir, spec.policy, spec.seed, spec.demos, overrides)
+               for spec in specs}
+    results, missing = results_of(study, specs, sources)
     if not results:
         return None
     record = {"study": study, "results": results, "missing": missing,
@@ -473,9 +630,10 @@ def settings_conflict(run_dir: Path, args: dict[str, str]) -> str | None:
 
 
 def check_reuse(specs: list[RunSpec], output_dir: Path) -> None:
-    """Refuses a folder whose runs were trained with other settings than the study's now."""
-    conflicts = [(spec.run_dir.name, why) for spec in specs
-                 if (why := settings_conflict(spec.run_dir, spec.args))]
+    """Refuses a folder whose runs were trained with other settings than the study's now. A run copied
+    from `reuse_runs_from` (its reused.json) is not: that study's data and training were checked."""
+    conflicts = [(spec.run_dir.name, why) for spec in specs if not (spec.run_dir / REUSED).is_file()
+                 and (why := settings_conflict(spec.run_dir, spec.args))]
     if conflicts:
         run, why = conflicts[0]
         raise PresetError(f"output_dir={output_dir}: {len(conflicts)} of its runs were trained with other "
@@ -507,13 +665,11 @@ def execute(spec: RunSpec) -> dict | None:
 
 
 def run(values: dict[str, str], passthrough: list[str]) -> int:
-    from dataclasses import replace
-
     name = values["study"]
     preset = load_preset("study", name)
     overrides = Overrides.of(values)
     study = overrides.apply(preset)
-    check_study(name, study)
+    check_study(name, study, overrides)
     how = launch.launch_of(values)
     output_dir = Path(values["output_dir"]) if "output_dir" in values else \
         default_output_dir(name, preset, overrides)
@@ -524,6 +680,7 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
     (output_dir / OVERRIDES_FILE).unlink(missing_ok=True)
     if overrides.record():
         (output_dir / OVERRIDES_FILE).write_text(json.dumps(overrides.record(), indent=2))
+    reused = reuse_runs(study, output_dir, specs, overrides)  # copied first: record_of finds them
     for keys in data.values():  # every dataset first: collection, then the long part
         if not make_dataset(study, keys):
             raise PresetError(f"Making the dataset of study '{name}' failed.")
@@ -532,7 +689,12 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
         specs = [replace(spec, env=envs[spec.demos]) for spec in specs]
     oracle = oracle_on_eval_seeds(study, largest(data), output_dir)  # here, before any job
     report = shlex.join(["lerobot", "report", f"studies={name}", f"study_dirs={output_dir}"])
+    progress = Progress(len(specs), sum(not (spec.run_dir / "protocol.json").is_file() for spec in specs))
+    labels = {spec.run_dir: progress.label(spec.policy, spec.seed, spec.demos) for spec in specs}
     if how.jobs:
+        for spec in specs:  # the jobs print their own lines; this process, the runs it need not train
+            if (spec.run_dir / "protocol.json").is_file():
+                print(f"{labels[spec.run_dir]}: {reused_line(study, spec.run_dir, reused)}", flush=True)
         todo = [spec for spec in specs if record_of(spec) is None]
         submitted = launch.submit(todo, how, output_dir / "jobs", f"study-{name}", execute)
         if not how.wait:
@@ -541,11 +703,26 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
                   "queued, running and finished runs).")
             return 0
         failed = launch.wait(submitted)
+        for spec, _ in submitted:
+            record = record_of(spec)
+            if record is not None and "wall_s" in record:
+                progress.finished(labels[spec.run_dir], record["wall_s"], record)
         if failed:
             raise PresetError(f"{len(failed)} of the study's jobs failed: {'; '.join(failed)}")
     else:
         for spec in specs:
-            execute(spec)
+            label = labels[spec.run_dir]
+            trained = not (spec.run_dir / "protocol.json").is_file()
+            if trained:
+                progress.started(label, spec.run_dir, spec.args)
+            else:
+                print(f"{label}: {reused_line(study, spec.run_dir, reused)}", flush=True)
+            start = time.time()
+            record = execute(spec)
+            if trained and record is not None:
+                progress.finished(label, time.time() - start, record)
+            elif trained:  # another process trains it
+                progress.left = max(0, progress.left - 1)
     for spec in specs:
         if record_of(spec) is not None:
             launch.clear_marker(spec.run_dir, None)
@@ -565,6 +742,84 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
     (output_dir / "study.json").write_text(json.dumps(written, indent=2))
     print("\n" + text + f"\n\n(written to {output_dir / 'study.md'} and study.json)")
     return 0
+
+
+def reuse_runs(study: dict, output_dir: Path, specs: list[RunSpec], overrides: Overrides | None = None
+               ) -> dict[Path, Path]:
+    """`reuse_runs_from`: copies each run the other study finished into this study's folder (`reuse_run`),
+    with its oracle.json and floor.json; the runs copied, by run folder, with where from."""
+    if "reuse_runs_from" not in study:
+        return {}
+    reuse_caches(study, output_dir, overrides)
+    copied = {}
+    for spec in specs:
+        source = reuse_source(study, output_dir, spec.policy, spec.seed, spec.demos, overrides)
+        if can_reuse(source, spec.run_dir, list(spec.domains)):
+            reuse_run(source, spec.run_dir, list(spec.domains))
+            copied[spec.run_dir] = source
+    return copied
+
+
+def reused_line(study: dict, run_dir: Path, copied: dict[Path, Path]) -> str:
+    """A run this invocation does not train: copied now from `reuse_runs_from`, or earlier, or finished."""
+    if run_dir in copied:
+        return f"reused from study {study['reuse_runs_from']} ({copied[run_dir]})"
+    return reused_earlier(run_dir)
+
+
+def reused_earlier(run_dir: Path) -> str:
+    """`reused (finished earlier)`, or where its records were copied from."""
+    if (run_dir / REUSED).is_file():
+        return f"reused (copied earlier from {json.loads((run_dir / REUSED).read_text())['from']})"
+    return "reused (finished earlier)"
+
+
+def estimated_run_s(args: dict[str, str]) -> float | None:
+    """`lerobot train`'s estimate of one run (lfs_lerobot/estimate.py), None where it has none."""
+    try:
+        plan = train.TrainPlan(args)
+    except UserError:
+        return None
+    env = plan.dataset.metadata.get("env") or {}
+    if not env:
+        return None
+    run = train.run_estimate(plan.settings, env, plan.schedule, plan.protocol, plan.has_env)
+    return None if run is None else run.total_s
+
+
+class Progress:
+    """The study's line per run as it starts and ends, with the time left."""
+
+    def __init__(self, runs: int, to_train: int):
+        self.runs, self.left, self.index = runs, to_train, 0
+        self.walls: list[float] = []  # the runs finished in this invocation
+
+    def label(self, policy: str, seed: int, demos: int | None) -> str:
+        self.index += 1
+        return f"run {self.index}/{self.runs} {policy}" + ("" if demos is None else f" {demos} demos") + \
+            f" seed {seed}"
+
+    def time_left(self, per_run_s: float | None, estimated: bool = False) -> str:
+        if not self.left:
+            return "none left"
+        if per_run_s is None:
+            return f"{self.left} run(s) left"
+        return f"about {duration(per_run_s * self.left)} left" + (" (estimate)" if estimated else "")
+
+    def started(self, label: str, run_dir: Path, args: dict[str, str]) -> None:
+        resuming = " (continuing from its last checkpoint)" if train.resume_config(run_dir).is_file() else ""
+        line = f"{label}: started{resuming}"
+        if not self.walls:  # nothing finished yet to time the rest by
+            line += f"; {self.time_left(estimated_run_s(args), estimated=True)}"
+        print(line, flush=True)
+
+    def finished(self, label: str, wall_s: float, summary: dict) -> None:
+        self.walls.append(wall_s)
+        self.left = max(0, self.left - 1)
+        value = summary["top_k_mean"]
+        shown = f"{100 * value:.1f}%" if summary["metric"] == "success" else f"{value:.1f}"
+        print(f"{label}: finished in {duration(wall_s)}, top-{TOP_K} mean {shown}; "
+              f"{self.time_left(statistics.mean(self.walls))}", flush=True)
 
 
 def train_run(run_dir: Path, args: dict[str, str], values: dict[str, str], passthrough: list[str]) -> dict:
