@@ -174,7 +174,9 @@ def report(command: str, train: dict[str, list[dict]], memory: float, evaluation
              f"lfs_aug, batch 256, 84 px, frame stack 3, the ConvNet compiled; in memory: {memory:.3f} "
              "s/step. The loop: lerobot-train with 2 forked loader workers reading the frame cache; each "
              "figure over a window of steps after warm-up; CPU time of lerobot-train and its workers in that "
-             "window; the median over the rounds (--rounds).", "",
+             "window; the median over the rounds (--rounds). The in-memory step runs in this process on "
+             "glibc's default allocator, so it pays the page faults that `lerobot train`'s loop no longer "
+             "does.", "",
              "| dataset | variant | s / step | vs in memory | CPU s / step | kernel share "
              "| page faults / step |",
              "|---|---|---|---|---|---|---|"]
