@@ -286,6 +286,8 @@ def pick_policy(tmp_path_factory) -> Path:
 
 
 def eval_on_arm(pick_policy: Path, out: Path, trials: int, length: int = 3) -> int:
+    # only with the `arms` fixture's loopback preset and fake SDK in place: never the preset's LAN address
+    assert eval_cli.robot_fields("xarm7", "pick")["ip"] == LOOPBACK
     return main(["eval", f"policy={pick_policy}", "robot=xarm7", "task=pick", f"trials={trials}",
                  f"episode_length={length}", f"output_dir={out}", "device=cpu"])
 
