@@ -121,3 +121,13 @@ def fails(capsys, *argv: str) -> str:
     assert code == 2, (out[-2000:], err[-2000:])
     assert len(lines) == 1 and lines[0].startswith("error: ") and "Traceback" not in err, err
     return lines[0]
+
+
+def study_presets_in(folder: Path, monkeypatch) -> Path:
+    """Study presets read from `folder` (made here) for the rest of the test; the other kinds as shipped."""
+    from lfs_lerobot import presets
+
+    folder.mkdir(parents=True, exist_ok=True)
+    shipped = presets.preset_dir
+    monkeypatch.setattr(presets, "preset_dir", lambda kind: folder if kind == "study" else shipped(kind))
+    return folder

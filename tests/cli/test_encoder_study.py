@@ -6,8 +6,8 @@ import json
 
 import pytest
 import yaml
+from support import study_presets_in
 
-from lfs_lerobot import presets
 from lfs_lerobot.cli import main
 
 pytestmark = pytest.mark.slow
@@ -23,11 +23,8 @@ STUDY = {
 
 
 def test_a_study_of_lfs_and_a_timm_encoder_reports_the_encoder(tmp_path, monkeypatch, capsys):
-    studies = tmp_path / "studies"
-    studies.mkdir()
+    studies = study_presets_in(tmp_path / "studies", monkeypatch)
     (studies / "tiny_encoders.yaml").write_text(yaml.safe_dump(STUDY))
-    shipped = presets.preset_dir
-    monkeypatch.setattr(presets, "preset_dir", lambda kind: studies if kind == "study" else shipped(kind))
     out = tmp_path / "study"
     assert main(["study", "study=tiny_encoders", f"output_dir={out}", f"root={tmp_path / 'data'}",
                  "device=cpu"]) == 0

@@ -10,8 +10,8 @@ import shutil
 import pytest
 import yaml
 from filelock import FileLock
+from support import study_presets_in
 
-from lfs_lerobot import presets
 from lfs_lerobot.cli import launch, main
 from lfs_lerobot.hashing import sha256_file
 
@@ -41,11 +41,8 @@ def evaluations(folder):
 
 
 def test_local_jobs_end_with_the_records_of_the_sequential_loop(tmp_path, monkeypatch, capsys):
-    studies = tmp_path / "studies"
-    studies.mkdir()
+    studies = study_presets_in(tmp_path / "studies", monkeypatch)
     (studies / "tiny.yaml").write_text(yaml.safe_dump(TINY_STUDY))
-    shipped = presets.preset_dir
-    monkeypatch.setattr(presets, "preset_dir", lambda kind: studies if kind == "study" else shipped(kind))
     common = ["study", "study=tiny", f"root={tmp_path / 'data'}", "device=cpu"]
 
     sequential, jobs = tmp_path / "sequential", tmp_path / "jobs"

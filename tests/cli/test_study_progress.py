@@ -8,8 +8,8 @@ from types import SimpleNamespace
 
 import pytest
 import yaml
+from support import study_presets_in
 
-from lfs_lerobot import presets
 from lfs_lerobot.cli import main, study, train
 from lfs_lerobot.presets import PresetError, load_preset
 
@@ -30,10 +30,7 @@ def summary(top: float) -> dict:
 def fake(tmp_path, monkeypatch):
     """Study presets from tmp_path/studies; `lerobot train` writes a protocol.json (top-3 mean 100 x seed),
     recording each run it trains; the working directory is tmp_path (runs/, docs/results/runs/)."""
-    studies = tmp_path / "studies"
-    studies.mkdir()
-    shipped = presets.preset_dir
-    monkeypatch.setattr(presets, "preset_dir", lambda kind: studies if kind == "study" else shipped(kind))
+    studies = study_presets_in(tmp_path / "studies", monkeypatch)
     monkeypatch.chdir(tmp_path)
     trained = []
 
