@@ -53,7 +53,8 @@ def env_for_policy(env: dict[str, Any], model_dir: Path) -> dict[str, Any]:
     """`env` (a dataset's recorded settings) rendering only the cameras the policy in `model_dir` reads."""
     if "cameras" not in env:
         return env
-    return {**env, "cameras": [c for c in env["cameras"] if c in policy_cameras(model_dir)]}
+    read = policy_cameras(model_dir)
+    return {**env, "cameras": [c for c in env["cameras"] if c in read]}
 
 
 class Evaluator:
