@@ -100,13 +100,28 @@ def _fmt(mean: float, low: float, high: float, digits: int = 1) -> str:
     return f"{mean:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
 
+def scale_label(settings: dict[str, Any]) -> str:
+    """A study's training length, resolution and precision, as its Table 2 row is labelled: "30 ep, 84 px",
+    "6 ep, 84 px, bf16" (empty where the settings name none of them)."""
+    train, collect = settings.get("train", {}), settings.get("collect", {})
+    parts = [f"{train['epochs']} ep" if "epochs" in train else "",
+             f"{collect['image_size']} px" if "image_size" in collect else "",
+             str(train["precision"]) if train.get("precision", "fp32") != "fp32" else ""]
+    return ", ".join(p for p in parts if p)
+
+
+def row_label(row: dict[str, Any]) -> str:
+    return f"{row['task']} ({row['scale']})" if row.get("scale") else row["task"]
+
+
 def task_rows(study: dict[str, Any]) -> dict[str, Any]:
-    """The figures of one study (one task): per policy the seeds' top-k means, their mean and
-    interval, the difference, the oracle, the wall time and the curves."""
+    """The figures of one study (one task at one scale): per policy the seeds' top-k means, their mean
+    and interval, the difference, the oracle, the wall time and the curves."""
     results = study["results"]
     metric = next(iter(results.values()))[0]["metric"]
     scale = metric_scale(metric)
-    row: dict[str, Any] = {"task": study["study"]["dataset"], "metric": metric, "policies": {}}
+    row: dict[str, Any] = {"task": study["study"]["dataset"], "scale": scale_label(study["study"]),
+                           "metric": metric, "policies": {}}
     for policy in POLICIES:
         runs = results.get(policy, [])
         values = [r["top_k_mean"] * scale for r in runs]
@@ -139,12 +154,13 @@ def _run_walls(row: dict[str, Any]) -> list[float]:
 
 def table(rows: list[dict[str, Any]], scale_note: str) -> str:
     lines = [
-        "| task | metric | lfs | lfs_aug | lfs_aug - lfs | oracle (same seeds) | paper lfs | paper lfs_aug "
-        "| seeds | wall time / run (median) |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| task | scale | metric | lfs | lfs_aug | lfs_aug - lfs | oracle (same seeds) | paper lfs "
+        "| paper lfs_aug | seeds | wall time / run (median) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for row in rows:
-        cells = [row["task"], "success %" if row["metric"] == "success" else "return"]
+        metric = "success %" if row["metric"] == "success" else "return"
+        cells = [row["task"], row.get("scale") or "-", metric]
         for policy in POLICIES:
             interval = row["policies"][policy]["interval"]
             cells.append(_fmt(*interval) if interval else "-")
@@ -163,10 +179,30 @@ def table(rows: list[dict[str, Any]], scale_note: str) -> str:
         "confidence interval in brackets (Student's t over seeds, `scipy.stats.t`); "
         "lfs_aug - lfs: "
         "difference of the means with Welch's t interval (`scipy.stats.ttest_ind`, unequal variances). "
-        "Paper columns: Table 2 of the paper (100 demos, 100 epochs, 5 seeds, GPU). "
+        "Paper columns: Table 2 of the paper (100 demos, 100 epochs, 5 seeds, GPU; 256 px, crop 224). "
+        "Scale: each row's training epochs, image side and precision (fp32 unless named). "
         f"This table: {scale_note}",
     ]
-    return "\n".join(lines + _other_policies(rows))
+    return "\n".join(lines + _between_scales(rows) + _other_policies(rows))
+
+
+def _between_scales(rows: list[dict[str, Any]]) -> list[str]:
+    """For a task with several rows: per policy, each later row's mean minus the task's first row's, with
+    Welch's interval (does training longer, or another resolution or precision, change the result?)."""
+    pairs = [(first, other) for task in dict.fromkeys(r["task"] for r in rows)
+             for first, *later in [[r for r in rows if r["task"] == task]] for other in later]
+    if not pairs:
+        return []
+    lines = ["", "The same task at another scale: per policy, that row's mean minus the task's first row's, "
+             "with Welch's 95% interval (an interval that includes 0: no difference measured).", "",
+             "| task | scale | against | lfs | lfs_aug |", "|---|---|---|---|---|"]
+    for first, other in pairs:
+        cells = [other["task"], other["scale"] or "-", first["scale"] or "-"]
+        for policy in POLICIES:
+            a, b = other["policies"][policy]["values"], first["policies"][policy]["values"]
+            cells.append(_fmt(*difference_interval(a, b)) if a and b else "-")
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
 
 
 def _other_policies(rows: list[dict[str, Any]]) -> list[str]:
@@ -211,7 +247,7 @@ def plot_curves(rows: list[dict[str, Any]], path: Path) -> Path:
         for policy in POLICIES:
             if row["policies"][policy]["curves"]:
                 _band(ax, row["policies"][policy]["curves"], policy)
-        ax.set_title(row["task"])
+        ax.set_title(row_label(row), fontsize=9)
         ax.set_ylabel("success %" if row["metric"] == "success" else "return")
         if with_loss:
             loss_ax = axes[1][column]
@@ -239,6 +275,49 @@ def plot_curves(rows: list[dict[str, Any]], path: Path) -> Path:
     return path
 
 
+def plot_epochs(rows: list[dict[str, Any]], path: Path) -> Path:
+    """A panel per task: each of its rows' curves (one line style per scale, one colour per policy)
+    against training epochs, so a reader sees where, if anywhere, lfs_aug overtakes lfs."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tasks = list(dict.fromkeys(r["task"] for r in rows))
+    fig, axes = plt.subplots(1, len(tasks), figsize=(max(5.0, 4.2 * len(tasks)), 3.4), squeeze=False)
+    styles = ["-", "--", ":", "-."]
+    for ax, task in zip(axes[0], tasks, strict=True):
+        same = [r for r in rows if r["task"] == task]
+        for i, row in enumerate(same):
+            for colour, policy in zip(("C0", "C1"), POLICIES, strict=True):
+                curves = row["policies"][policy]["curves"]
+                if not curves:
+                    continue
+                length = min(len(c) for c in curves)
+                epochs = np.array([e for e, _ in curves[0][:length]])
+                values = np.array([[v for _, v in c[:length]] for c in curves])
+                ax.plot(epochs, values.mean(0), styles[i % len(styles)], color=colour, marker="o", ms=3,
+                        label=f"{policy} ({row['scale']})" if row["scale"] else policy)
+                if len(curves) > 1:
+                    ax.fill_between(epochs, values.min(0), values.max(0), color=colour, alpha=0.12)
+        paper = PAPER_TABLE2.get(task, {})
+        for colour, policy in zip(("C0", "C1"), POLICIES, strict=True):
+            if policy in paper:
+                ax.axhline(paper[policy], color=colour, lw=0.8, alpha=0.6)
+        ax.set_title(task, fontsize=9)
+        ax.set_xlabel("epoch")
+        ax.set_ylabel("success %" if same[0]["metric"] == "success" else "return")
+        ax.grid(alpha=0.3)
+        if ax.lines:
+            ax.legend(fontsize=7)
+    fig.suptitle("Metric against training epochs, every scale of each task: mean over seeds, band = min-max; "
+                 "thin lines: the paper's Table 2 (100 epochs)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path
+
+
 def plot_bars(rows: list[dict[str, Any]], path: Path) -> Path:
     import matplotlib
 
@@ -260,7 +339,7 @@ def plot_bars(rows: list[dict[str, Any]], path: Path) -> Path:
         if row["oracle"] is not None:
             ax.axhline(row["oracle"], color="gray", lw=1, label="oracle")
         ax.set_xticks(range(len(POLICIES)), POLICIES)
-        ax.set_title(row["task"], fontsize=9)
+        ax.set_title(row_label(row), fontsize=9)
     fig.suptitle("Mean and 95% CI over seeds; dashed: the paper's Table 2; gray: oracle", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=80)
@@ -272,7 +351,10 @@ def write_report(studies: list[dict[str, Any]], out: Path, name: str, command: s
     """`out/<name>.md` (first line: the command that made it) with `<name>_curves.png` and `_bars.png`."""
     out.mkdir(parents=True, exist_ok=True)
     rows = [task_rows(s) for s in studies]
+    order = list(dict.fromkeys(r["task"] for r in rows))  # a task's scales together, in the order given
+    rows.sort(key=lambda r: order.index(r["task"]))
     curves = plot_curves(rows, out / f"{name}_curves.png")
+    epochs = plot_epochs(rows, out / f"{name}_epochs.png")
     bars = plot_bars(rows, out / f"{name}_bars.png")
     text = "\n".join([
         f"Produced by `{command}`",
@@ -284,6 +366,8 @@ def write_report(studies: list[dict[str, Any]], out: Path, name: str, command: s
         _wall_lines(studies) + " " + _median_total_line(rows),
         "",
         f"![learning curves]({curves.name})",
+        "",
+        f"![each task against epochs]({epochs.name})",
         "",
         f"![table as bars]({bars.name})",
         "",
@@ -483,7 +567,9 @@ def write_robustness_report(studies: list[dict[str, Any]], out: Path, name: str,
 
 
 def _wall_lines(studies: list[dict[str, Any]]) -> str:
-    walls = [(s["study"]["dataset"], study_wall_s(s)) for s in studies]
+    tasks = [s["study"]["dataset"] for s in studies]
+    walls = [(row_label({"task": task, "scale": scale_label(s["study"]) if tasks.count(task) > 1 else ""}),
+              study_wall_s(s)) for task, s in zip(tasks, studies, strict=True)]
     each = "; ".join(f"{task}: {_hours(w)}" for task, w in walls)
     return (f"Total wall time of the runs (their recorded `wall_s`, dataset collection not included): "
             f"{_hours(sum(w for _, w in walls))} ({each}).")
@@ -496,7 +582,7 @@ def _median_total_line(rows: list[dict[str, Any]]) -> str:
     for row in rows:
         walls = _run_walls(row)
         if walls:
-            parts.append(f"{row['task']}: {len(walls)} x {np.median(walls) / 60:.0f} min")
+            parts.append(f"{row_label(row)}: {len(walls)} x {np.median(walls) / 60:.0f} min")
             total += len(walls) * float(np.median(walls))
     return f"At each task's median run: {_hours(total)} ({'; '.join(parts)})." if parts else ""
 

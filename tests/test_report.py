@@ -219,3 +219,37 @@ def test_the_curves_get_a_row_of_training_loss_panels_where_the_records_hold_it(
     width = after.shape[1]
     loss_panel = after[280:490, 40:width // 2 - 20]  # reacher's loss panel: lines drawn, not blank
     assert loss_panel.std() > 0.05
+
+
+def at_scale(record: dict, epochs: int, image_size: int, precision: str | None = None) -> dict:
+    """`record` as run at `epochs` and `image_size` (and `precision`), its curve stretched over them."""
+    train = {"epochs": epochs, **({"precision": precision} if precision else {})}
+    results = {policy: [{**r, "evaluations": [{**e, "epoch": epochs * (i + 1) / len(r["evaluations"])}
+                                              for i, e in enumerate(r["evaluations"])]} for r in runs]
+               for policy, runs in record["results"].items()}
+    return {**record, "results": results,
+            "study": {**record["study"], "train": train, "collect": {"image_size": image_size}}}
+
+
+def test_a_task_at_two_scales_gets_a_row_each_their_differences_and_an_epochs_figure(tmp_path):
+    longer = study("dmc_reacher_easy", "return", lfs=[300.0, 320.0, 340.0], aug=[800.0, 820.0, 900.0],
+                   oracle=980.0)
+    studies = [at_scale(REACHER, 6, 84), at_scale(PEN, 30, 84), at_scale(longer, 30, 84, "bf16")]
+    text = write_report(studies, tmp_path, "t2", "lerobot report studies=x", "two scales").read_text()
+    table_rows = [line for line in text.splitlines() if line.startswith(("| dmc_", "| adroit"))]
+    # the task's rows together, in the order given, each labelled by its scale
+    assert [r.split(" | ")[:2] for r in table_rows[:3]] == [
+        ["| dmc_reacher_easy", "6 ep, 84 px"], ["| dmc_reacher_easy", "30 ep, 84 px, bf16"],
+        ["| adroit_pen", "30 ep, 84 px"]]
+    assert cell(t_interval([800.0, 820.0, 900.0])) in table_rows[1]
+    between = [r for r in table_rows[3:] if "30 ep, 84 px, bf16 | 6 ep, 84 px" in r]
+    assert len(between) == 1 and len(table_rows) == 4  # pen has one scale: no difference row
+    assert cell(welch([300.0, 320.0, 340.0], [200.0, 260.0, 230.0])) in between[0]
+    assert cell(welch([800.0, 820.0, 900.0], [600.0, 650.0, 700.0])) in between[0]
+    assert "dmc_reacher_easy (30 ep, 84 px, bf16): 6 x 10 min" in text
+    assert "![each task against epochs](t2_epochs.png)" in text
+    image = matplotlib.image.imread(tmp_path / "t2_epochs.png")
+    assert image.shape[1] > image.shape[0] > 100  # a panel per task (two), side by side
+    reacher_panel = image[30:-30, 40:image.shape[1] // 2 - 20]
+    pen_panel = image[30:-30, image.shape[1] // 2 + 40:-20]
+    assert reacher_panel.std() > pen_panel.std() > 0  # four curves beside two: more drawn
