@@ -29,12 +29,14 @@ left; before one has finished, `lerobot train`'s estimate), `run 1/6 lfs seed 1:
 earlier)`.
 
 The scale on the command line (`Overrides`, parsed once here): `seeds=` replaces the preset's seeds,
+`policies=` its policies entries (`policies=lfs_aug,timm:resnet18`: a benchmarked encoder beside LfS),
 `epochs=` its `train: epochs`, `image_size=` its `collect:` / `record:` image size (so another dataset
 variant), `device=` where the runs train and evaluate. A study with a scale override writes to its own
-folder by default, `runs/study-<preset>-epochs<N>-image_size<N>` (seeds and device do not change a
-run, so they keep the folder: seeds=1,2 now and seeds=1,2,3,4,5 later train 3 more runs); and every run
-records the settings it was trained with (`settings` in its protocol.json, and in its attempts file
-while it trains), so a folder's finished or interrupted run of other settings is refused, never reused
+folder by default, `runs/study-<preset>-epochs<N>-image_size<N>` (seeds, policies and device do not
+change a run, so they keep the folder: seeds=1,2 now and seeds=1,2,3,4,5 later train 3 more runs;
+policies=timm:resnet18 adds that encoder's runs beside the preset's); and every run records the
+settings it was trained with (`settings` in its protocol.json, and in its attempts file while it
+trains), so a folder's finished or interrupted run of other settings is refused, never reused
 (records from before `settings` existed are checked on their last evaluation's epoch). The overrides
 are written to `<study>/overrides.json` and into study.json, so `lerobot report` reads them back.
 
@@ -76,6 +78,9 @@ COMMAND = Command(
         "root": "dataset folder (default: $HF_LEROBOT_HOME/lfs/<dataset>[-overrides])",
         "device": "cpu, cuda or mps",
         "seeds": "comma-separated training seeds, instead of the preset's (e.g. seeds=1,2)",
+        "policies": "comma-separated policies entries, instead of the preset's: policy presets or encoders "
+                    "(e.g. policies=lfs_aug,timm:resnet18; an entry's own keys after a space, quoted); runs "
+                    "keep the study's folder",
         "epochs": "epochs of every run, instead of the preset's train: epochs (its own output folder)",
         "image_size": "frame side in pixels of the study's dataset, instead of the preset's collect: / "
                       "record: image_size (another dataset; its own output folder)",
@@ -96,6 +101,8 @@ COMMAND = Command(
            "studies=<preset> study_dirs=<output_dir>` reads the runs finished so far.",
     values={"root": WRITABLE_FOLDER,  # its datasets are collected there (and beside it, per demo count)
             "seeds": Value("comma-separated distinct whole numbers >= 0", lambda text: _seeds(text)),
+            "policies": Value("comma-separated policy presets or encoders (lfs_aug,timm:resnet18)",
+                              lambda text: _policies(text)),
             "launcher": one_of(*launch.LAUNCHERS), "max_jobs": integer(1), "wait": BOOLEAN,
             "slurm_partition": Value("a SLURM partition name", lambda text: _partition(text)),
             "slurm_gpus_per_node": integer(0), "slurm_cpus_per_task": integer(1),
@@ -123,6 +130,13 @@ def _seeds(text: str) -> list[int]:
     return seeds
 
 
+def _policies(text: str) -> list[str]:
+    entries = [item.strip() for item in text.split(",")]
+    if not all(entries):
+        raise ValueError
+    return entries
+
+
 def _partition(text: str) -> None:
     if not text or any(c.isspace() or c in ",=" for c in text):
         raise ValueError
@@ -130,18 +144,21 @@ def _partition(text: str) -> None:
 
 @dataclass(frozen=True)
 class Overrides:
-    """The study's scale on the command line: `seeds=`, `epochs=`, `image_size=` (device= stays a value
-    of the runs, not of the study)."""
+    """The study's scale on the command line: `seeds=`, `epochs=`, `image_size=`, and `policies=` (the
+    entries to run instead of the preset's, e.g. `policies=lfs_aug,timm:resnet18`); device= stays a
+    value of the runs, not of the study."""
 
     seeds: list[int] | None = None
     epochs: int | None = None
     image_size: int | None = None
+    policies: list[str] | None = None
 
     @classmethod
     def of(cls, values: dict[str, str]) -> Overrides:
         return cls(seeds=_seeds(values["seeds"]) if "seeds" in values else None,
                    epochs=int(values["epochs"]) if "epochs" in values else None,
-                   image_size=int(values["image_size"]) if "image_size" in values else None)
+                   image_size=int(values["image_size"]) if "image_size" in values else None,
+                   policies=_policies(values["policies"]) if "policies" in values else None)
 
     @classmethod
     def read(cls, record: dict[str, Any] | None) -> Overrides:
@@ -149,13 +166,16 @@ class Overrides:
 
     def record(self) -> dict[str, Any]:
         return {k: v for k, v in (("seeds", self.seeds), ("epochs", self.epochs),
-                                  ("image_size", self.image_size)) if v is not None}
+                                  ("image_size", self.image_size), ("policies", self.policies))
+                if v is not None}
 
     def apply(self, study: dict) -> dict:
         """The preset with these overrides: what the study runs."""
         study = copy.deepcopy(study)
         if self.seeds is not None:
             study["seeds"] = list(self.seeds)
+        if self.policies is not None:
+            study["policies"] = list(self.policies)
         if self.epochs is not None:
             study["train"] = {**study.get("train", {}), "epochs": self.epochs}
         if self.image_size is not None:

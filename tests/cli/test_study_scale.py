@@ -67,6 +67,32 @@ def test_overrides_set_the_seeds_epochs_and_image_size_and_name_the_folder():
     assert spec.args["image_size"] == "128" and spec.args["epochs"] == "30" and spec.seed == 4
 
 
+def test_a_policies_override_runs_those_entries_in_the_study_folder_and_is_recorded():
+    preset = load_preset("study", "table2_reacher")
+    overrides = Overrides.of({"policies": "lfs_aug, timm:resnet18 random_weights=true"})
+    study = overrides.apply(preset)
+    assert study["policies"] == ["lfs_aug", "timm:resnet18 random_weights=true"]
+    assert preset["policies"] == ["lfs", "lfs_aug"]  # the preset is untouched
+    # the same runs as the preset's lfs_aug, so they share its folder (and its finished runs)
+    assert default_output_dir("table2_reacher", preset, overrides) == Path("runs/study-table2_reacher")
+    assert Overrides.read(json.loads(json.dumps(overrides.record()))) == overrides  # overrides.json
+    specs = plan_runs(study, Path("out"), datasets_of(study, {}), {}, [])
+    assert [(s.run_dir.name, s.args["policy"], s.args.get("encoder"), s.args.get("random_weights"))
+            for s in specs[:2]] == [("lfs_aug-seed1", "lfs_aug", None, None),
+                                    ("timm_resnet18_random_weights_true-seed1", "frozen", "timm:resnet18",
+                                     "true")]
+    assert len(specs) == 2 * len(preset["seeds"])
+
+
+@pytest.mark.parametrize("policies", ["lfs,", "lfs_aug,nonexistent_policy", "timm:resnet18 seed=3"])
+def test_a_bad_policies_override_is_refused_before_anything_runs(policies, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["study", "study=table2_reacher", f"policies={policies}"]) == 2
+    err = capsys.readouterr().err
+    assert "policies" in err and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []
+
+
 @pytest.mark.parametrize("name", ["table2_reacher", "table2_pen", "table2_xarm_reach",
                                   "data_efficiency_walker_stand", "robustness_finger_spin"])
 def test_the_committed_records_are_reused_at_their_scale_and_refused_at_another(name):
