@@ -193,3 +193,27 @@ def test_robustness_presets_evaluate_four_policies_in_three_domains(name):
     assert preset["policies"] == POLICIES and preset["eval_domains"] == DOMAINS
     assert preset["seeds"] == [1, 2, 3]
     assert preset["train"] == load_preset("study", "table2_walker_stand")["train"]  # Table 2's scale
+
+
+def test_a_robustness_study_stands_for_its_task_in_table2_with_its_clean_runs(tmp_path, capsys):
+    """Finger spin's Table 2 row is the robustness study's lfs and lfs_aug runs (the same runs: Table 2's
+    scale, clean evaluations); its other policies are listed beside."""
+    folders = []
+    walker = {p: WALKER[p] for p in ("lfs", "lfs_aug")}
+    for name, study in (("table2_walker_stand", robustness_study("dmc_walker_stand", walker)),
+                        ("robustness_finger_spin", robustness_study("dmc_finger_spin", FINGER))):
+        folder = tmp_path / name
+        folder.mkdir()
+        (folder / "study.json").write_text(json.dumps({**study, "study": load_preset("study", name)}))
+        folders.append(folder)
+    assert main(["report", "studies=table2_walker_stand,robustness_finger_spin",
+                 f"study_dirs={','.join(map(str, folders))}", f"output_dir={tmp_path / 'out'}"]) == 0
+    text = (tmp_path / "out" / "table2_cpu.md").read_text()
+    finger = next(line for line in text.splitlines() if line.startswith("| dmc_finger_spin | 6 ep, 84 px |"))
+    clean = {p: [float(r[0]) for r in FINGER[p]] for p in POLICIES}
+    assert f"| {t_interval(clean['lfs'])[0]:.1f} [" in finger
+    assert "| 647.6 | 661.4 |" in finger  # the paper's finger spin row
+    for other in ("lfs_jitter", "lfs_overlay"):
+        mean = sum(clean[other]) / 3
+        row = f"| dmc_finger_spin | {other} | {mean:.1f} ["
+        assert any(line.startswith(row) for line in text.splitlines())

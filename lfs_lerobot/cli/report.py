@@ -25,7 +25,8 @@ COMMAND = Command(
     "(eval_domains) Table 3 (clean / color_hard / video, bars, the test domains' frames); for "
     "data-efficiency studies (demos) normalized return against demonstrations (table, line plot).",
     keys={
-        "studies": "comma-separated study presets of one kind, one per task",
+        "studies": "comma-separated study presets of one kind, one per task (in Table 2's, a robustness "
+                   "study stands for its task with its clean evaluations)",
         "study_dirs": "comma-separated study folders, in the same order (default: runs/study-<preset>, or "
                       "the committed docs/results/runs/study-<preset> where runs/ has none)",
         "name": "report name: <output_dir>/<name>.md and its PNGs (default: table2_cpu, table3_cpu or "
@@ -78,6 +79,8 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
             scale += f" (unfinished: {total - len(record['missing'])} of {total} runs so far)"
         scales.append(scale)
     kinds = {report.study_kind(s) for s in studies}
+    if kinds == {"table2", "robustness"}:  # a robustness study's clean runs are Table 2's protocol: its
+        kinds = {"table2"}                 # lfs / lfs_aug make the task's row (finger spin's, today)
     if len(kinds) > 1:
         raise PresetError(f"studies= mixes kinds of study ({', '.join(sorted(kinds))}); one report each.")
     (kind,) = kinds
