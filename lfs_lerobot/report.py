@@ -103,7 +103,8 @@ def _fmt(mean: float, low: float, high: float, digits: int = 1) -> str:
 def scale_label(settings: dict[str, Any]) -> str:
     """A study's training length, resolution and precision, as its Table 2 row is labelled: "30 ep, 84 px",
     "6 ep, 84 px, bf16" (empty where the settings name none of them)."""
-    train, collect = settings.get("train", {}), settings.get("collect", {})
+    train = settings.get("train", {})
+    collect = settings.get("collect") or settings.get("record") or {}  # record: the xArm twin's data
     parts = [f"{train['epochs']} ep" if "epochs" in train else "",
              f"{collect['image_size']} px" if "image_size" in collect else "",
              str(train["precision"]) if train.get("precision", "fp32") != "fp32" else ""]

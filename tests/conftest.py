@@ -11,6 +11,12 @@ from pathlib import Path
 
 import pytest
 
+# pytest-xdist's workers share the machine's cores: each worker, and every process it starts, gets its
+# share of them, so that two workers' torch thread pools do not take turns on the same cores. Set before
+# torch is imported; an OMP_NUM_THREADS in the environment wins.
+_WORKERS = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
+if _WORKERS > 1:
+    os.environ.setdefault("OMP_NUM_THREADS", str(max(1, (os.cpu_count() or 1) // _WORKERS)))
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 # Whatever a test leaves in $HF_LEROBOT_HOME (caches, fingerprint memos) goes to a folder of its own,
