@@ -1,9 +1,13 @@
 # table2_walker_stand at five times its epochs (30): does lfs_aug overtake lfs with longer training?
-# Everything else is table2_walker_stand's, so the two differ in training length only.
+# Everything else is table2_walker_stand's, so the two differ in training length (and precision: table2_walker_stand's
+# runs are fp32).
 # Why 30 epochs: at 6, lfs_aug's training loss was still falling when its runs ended; the paper trains
 # 100. An evaluation every 5 epochs keeps the evaluations' cost near table2's (6 against 6).
 description: "Table 2 at CPU scale: lfs vs lfs_aug on DMC walker-stand, 100 demos, 84 px, 30 epochs"
-scale: "84 px, 100 demos, 30 epochs (evaluated every 5, 10 episodes, top-3 mean), 3 seeds"
+scale: "84 px, 100 demos, 30 epochs (evaluated every 5, 10 episodes, top-3 mean), 3 seeds, bf16"
+# Precision: bf16, adopted by measurement (docs/results/precision_cpu.md: on table2_reacher's runs both
+# policies' bf16 means lie inside their fp32 95% intervals and the bf16 - fp32 intervals include 0;
+# a run takes 9 min instead of 16). On a CPU without bf16 instructions, precision=fp32 is faster.
 dataset: dmc_walker_stand
 collect:
   episodes: 100
@@ -13,5 +17,6 @@ train:
   epochs: 30
   eval_every_epochs: 5
   eval_episodes: 10
+  precision: bf16
 policies: [lfs, lfs_aug]
 seeds: [1, 2, 3]
