@@ -59,10 +59,12 @@ def parse_entry(text: str) -> Entry:
     return Entry(str(text), keys)
 
 
-def check_entries(study: str, entries: list) -> list[Entry]:
-    """Every entry's preset and values (as `lerobot train` checks them), and distinct run folders."""
+def check_entries(study: str | None, entries: list) -> list[Entry]:
+    """Every entry's preset and values (as `lerobot train` checks them), and distinct run folders; the
+    errors name study preset `study` (None: the entries were given on the command line, `policies=`)."""
+    where = f"Study preset '{study}': " if study else ""
     if not isinstance(entries, list) or not entries:
-        raise PresetError(f"Study preset '{study}': policies must be a list of policy presets or encoders.")
+        raise PresetError(f"{where}policies must be a list of policy presets or encoders.")
     parsed = []
     for text in entries:
         entry = parse_entry(text)
@@ -71,11 +73,11 @@ def check_entries(study: str, entries: list) -> list[Entry]:
             try:
                 train.COMMAND.check(key, value)
             except PresetError as error:
-                raise PresetError(f"Study preset '{study}', policies entry {text!r}: {error}") from None
+                raise PresetError(f"{where}policies entry {text!r}: {error}") from None
         parsed.append(entry)
     folders = [e.folder for e in parsed]
     if len(set(folders)) != len(folders):
-        raise PresetError(f"Study preset '{study}': policies {entries} give the same run folder twice.")
+        raise PresetError(f"{where}policies {entries} give the same run folder twice.")
     return parsed
 
 

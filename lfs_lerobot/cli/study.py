@@ -102,7 +102,7 @@ COMMAND = Command(
     values={"root": WRITABLE_FOLDER,  # its datasets are collected there (and beside it, per demo count)
             "seeds": Value("comma-separated distinct whole numbers >= 0", lambda text: _seeds(text)),
             "policies": Value("comma-separated policy presets or encoders (lfs_aug,timm:resnet18)",
-                              lambda text: _policies(text)),
+                              lambda text: check_entries(None, _policies(text))),
             "launcher": one_of(*launch.LAUNCHERS), "max_jobs": integer(1), "wait": BOOLEAN,
             "slurm_partition": Value("a SLURM partition name", lambda text: _partition(text)),
             "slurm_gpus_per_node": integer(0), "slurm_cpus_per_task": integer(1),

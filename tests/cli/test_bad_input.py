@@ -46,7 +46,9 @@ BAD = {
     "name": ["a/b", "", ".."], "render_quality": ["best", "FAST"],
     "distraction": ["fog", "Video", "color_hard,video"], "background_dir": [MISSING, A_FILE, A_FOLDER],
     "web_port": ["0", "70000", "http"], "grpc_port": ["-1", "65536", "grpc"],
-    "seeds": ["one", "1,,2", "1,1", "-1", "1.5", "2,"], "launcher": ["ray", "SLURM"],
+    "seeds": ["one", "1,,2", "1,1", "-1", "1.5", "2,"],
+    "policies": ["lfs,", ",", "no_such_policy", "lfs_aug,timm:resnet18 seed=3", "lfs,lfs"],
+    "launcher": ["ray", "SLURM"],
     "max_jobs": ["0", "many"], "wait": ["maybe"], "slurm_partition": ["", "gpu queue"],
     "slurm_gpus_per_node": ["-1", "two"], "slurm_cpus_per_task": ["0", "x"], "slurm_time_min": ["0", "1h"],
 }

@@ -84,15 +84,6 @@ def test_a_policies_override_runs_those_entries_in_the_study_folder_and_is_recor
     assert len(specs) == 2 * len(preset["seeds"])
 
 
-@pytest.mark.parametrize("policies", ["lfs,", "lfs_aug,nonexistent_policy", "timm:resnet18 seed=3"])
-def test_a_bad_policies_override_is_refused_before_anything_runs(policies, tmp_path, monkeypatch, capsys):
-    monkeypatch.chdir(tmp_path)
-    assert main(["study", "study=table2_reacher", f"policies={policies}"]) == 2
-    err = capsys.readouterr().err
-    assert "policies" in err and "Traceback" not in err
-    assert list(tmp_path.iterdir()) == []
-
-
 @pytest.mark.parametrize("name", ["table2_reacher", "table2_pen", "table2_xarm_reach",
                                   "data_efficiency_walker_stand", "robustness_finger_spin"])
 def test_the_committed_records_are_reused_at_their_scale_and_refused_at_another(name):
