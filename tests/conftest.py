@@ -36,7 +36,7 @@ import lfs_test_netguard  # noqa: E402
 
 lfs_test_netguard.install()
 
-from support import reacher_plan  # noqa: E402
+from support import TINY_ENV, reacher_plan  # noqa: E402
 
 from lfs_lerobot.collect import collect  # noqa: E402
 
@@ -66,7 +66,7 @@ def tiny_walker_dataset(tmp_path_factory):
     home = tmp_path_factory.mktemp("home")
     preset = load_preset("dataset", "dmc_walker_stand")
     plan = CollectionPlan(preset="dmc_walker_stand",
-                          env={**preset["env"], "image_size": 32, "episode_length": 12},
+                          env={**preset["env"], **TINY_ENV},
                           oracle={**preset["oracle"], "steps": 200, "episode_length": 12}, episodes=2,
                           root=home / "walker")
     with pytest.MonkeyPatch.context() as patch:

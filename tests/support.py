@@ -13,7 +13,9 @@ import pytest
 from lfs_lerobot.collect import CollectionPlan
 from lfs_lerobot.presets import load_preset
 
-TINY_ENV = {"image_size": 32, "episode_length": 12}
+# Fast rendering (no shadows, reflections or multisampling: the software renderer's fixed cost per frame)
+# wherever a test is not about the frames' look; tests/envs/ check both qualities against the simulators.
+TINY_ENV = {"image_size": 32, "episode_length": 12, "render_quality": "fast"}
 REPO_ROOT = Path(__file__).resolve().parents[1]
 DAPG_DIR_ENV = "LFS_DAPG_DIR"  # a folder holding hand_dapg's pen-v0.pickle and relocate-v0.pickle
 

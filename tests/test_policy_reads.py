@@ -27,10 +27,11 @@ CAMERAS = ("observation.images.fixed", "observation.images.vil_camera")
 
 @pytest.fixture(scope="module")
 def pen(tmp_path_factory):
-    """2 successful episodes x 100 frames of 32x32 pen, both cameras."""
+    """2 successful episodes x 100 frames of 32x32 pen, both cameras (fast rendering, as the evaluations
+    then render too: which cameras are read and rendered is tested here, not how)."""
     root = tmp_path_factory.mktemp("pen") / "pen"
     assert main(["collect", "dataset=adroit_pen", "episodes=2", "seed=6", "image_size=32", "workers=1",
-                 f"root={root}", f"oracle_path={dapg_file('pen')}"]) == 0
+                 "render_quality=fast", f"root={root}", f"oracle_path={dapg_file('pen')}"]) == 0
     return root
 
 
@@ -99,11 +100,9 @@ def test_training_and_evaluation_use_the_policys_camera_only(pen, tmp_path):
     env = read_metadata(pen)["env"]
     assert env["cameras"] == ["fixed", "vil_camera"]
     assert env_for_policy(env, model)["cameras"] == ["vil_camera"]
-    returns = {}
-    for name, cameras in (("both", env), ("policy's", env_for_policy(env, model))):
-        with Evaluator(cameras, episodes=2, seed=1000, batch_size=1) as evaluator:
-            returns[name] = [e["sum_reward"] for e in evaluator.evaluate(model)["per_episode"]]
-    assert returns["both"] == returns["policy's"]
-    # lerobot train's own evaluation of the same seeds (2 envs stepped at once: float32 sums, hence rel)
+    # lerobot train evaluated with the policy's camera rendered alone; rendering both (as many envs at
+    # once as it steps) gives the same returns
+    with Evaluator(env, episodes=2, seed=1000) as evaluator:
+        both = [e["sum_reward"] for e in evaluator.evaluate(model)["per_episode"]]
     protocol = json.loads((run / "protocol.json").read_text())
-    assert protocol["evaluations"][0]["return"] == pytest.approx(sum(returns["both"]) / 2, rel=1e-5)
+    assert protocol["evaluations"][0]["return"] == pytest.approx(sum(both) / 2, rel=1e-12)

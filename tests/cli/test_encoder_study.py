@@ -14,7 +14,7 @@ pytestmark = pytest.mark.slow
 
 STUDY = {
     "description": "lfs_aug vs a timm encoder", "dataset": "dmc_reacher_easy",
-    "collect": {"episodes": 2, "image_size": 32, "episode_length": 12},
+    "collect": {"episodes": 2, "image_size": 32, "episode_length": 12, "render_quality": "fast"},
     # random_weights: for the encoder entries only (lfs_aug takes no encoder keys)
     "train": {"epochs": 1, "eval_every_epochs": 1, "eval_episodes": 1, "batch_size": 8, "num_workers": 0,
               "random_weights": True},

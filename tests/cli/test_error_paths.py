@@ -73,7 +73,7 @@ def test_resuming_an_interrupted_collection_with_other_settings(tmp_path, capsys
     _prepare_staging(reacher_plan(root, episodes=3))  # what an interrupted 3-episode collection leaves
     staged = snapshot(_staging_dir(root))
     line = fails(capsys, "collect", "dataset=dmc_reacher_easy", f"root={root}", "episodes=2", "image_size=32",
-                 "episode_length=12")
+                 "episode_length=12", "render_quality=fast")
     assert "An interrupted collection with other settings is staged" in line
     assert "episodes: staged 3, requested 2" in line and "delete" in line
     assert snapshot(_staging_dir(root)) == staged and not root.exists()

@@ -24,7 +24,7 @@ from lfs_lerobot.cli.record import RecordPlan
 from lfs_lerobot.cli.resolve import dataset_repo_id, resolve_dataset
 from lfs_lerobot.cli.train import lerobot_train_args
 
-TINY = ["image_size=32", "episode_length=12"]
+TINY = ["image_size=32", "episode_length=12", "render_quality=fast"]
 
 
 @pytest.fixture

@@ -14,7 +14,7 @@ pytestmark = pytest.mark.slow
 
 TINY = {
     "description": "tiny robustness and data efficiency", "dataset": "dmc_reacher_easy",
-    "collect": {"image_size": 32, "episode_length": 12},
+    "collect": {"image_size": 32, "episode_length": 12, "render_quality": "fast"},
     "train": {"epochs": 1, "eval_every_epochs": 1, "eval_episodes": 1, "batch_size": 8, "num_workers": 0},
     "policies": ["lfs_aug"], "seeds": [1], "demos": [1, 2], "eval_domains": ["none", "color_hard", "video"],
 }

@@ -13,7 +13,7 @@ pytestmark = pytest.mark.slow
 
 TINY_STUDY = {
     "description": "tiny study", "dataset": "dmc_reacher_easy",
-    "collect": {"episodes": 2, "image_size": 32, "episode_length": 12},
+    "collect": {"episodes": 2, "image_size": 32, "episode_length": 12, "render_quality": "fast"},
     "train": {"epochs": 1, "eval_every_epochs": 1, "eval_episodes": 1, "batch_size": 8, "num_workers": 0},
     "policies": ["lfs", "lfs_aug"], "seeds": [1, 2],
 }
@@ -53,7 +53,7 @@ def test_study_trains_every_policy_and_seed_and_tabulates(tmp_path, monkeypatch,
 
 RESUMABLE_STUDY = {
     "description": "resumable study", "dataset": "dmc_reacher_easy",
-    "collect": {"episodes": 2, "image_size": 32, "episode_length": 12},
+    "collect": {"episodes": 2, "image_size": 32, "episode_length": 12, "render_quality": "fast"},
     # 24 frames, batch 4: 6 steps an epoch; a checkpoint (and an evaluation) every 20 epochs, at 120
     # and 240: the run is killed after the first and continues from it.
     "train": {"steps": 240, "eval_every_epochs": 20, "eval_episodes": 1, "batch_size": 4, "num_workers": 0},

@@ -20,7 +20,7 @@ pytest.importorskip("submitit")
 
 TINY_STUDY = {  # lfs (no augmentation) and no loader workers: training is deterministic on the CPU
     "description": "tiny study", "dataset": "dmc_reacher_easy",
-    "collect": {"episodes": 2, "image_size": 32, "episode_length": 12},
+    "collect": {"episodes": 2, "image_size": 32, "episode_length": 12, "render_quality": "fast"},
     "train": {"epochs": 1, "eval_every_epochs": 1, "eval_episodes": 1, "batch_size": 8, "num_workers": 0},
     "policies": ["lfs"], "seeds": [1, 2],
 }

@@ -14,7 +14,8 @@ from lfs_lerobot.cli import main, study, train
 from lfs_lerobot.presets import PresetError, load_preset
 
 TRAIN = {"epochs": 1, "eval_every_epochs": 1, "eval_episodes": 1, "batch_size": 8, "num_workers": 0}
-BASE = {"dataset": "dmc_reacher_easy", "collect": {"image_size": 32, "episode_length": 12}, "train": TRAIN}
+BASE = {"dataset": "dmc_reacher_easy",
+        "collect": {"image_size": 32, "episode_length": 12, "render_quality": "fast"}, "train": TRAIN}
 SOURCE = {**BASE, "description": "source", "collect": {**BASE["collect"], "episodes": 4},
           "policies": ["lfs", "lfs_aug"], "seeds": [1, 2]}
 DEMOS = {**BASE, "description": "demos", "policies": ["lfs", "lfs_aug"], "seeds": [1, 2], "demos": [2, 4],

@@ -117,8 +117,10 @@ def test_collecting_pen_offline_with_oracle_path_keeps_only_successful_episodes(
     monkeypatch.setenv("HF_HUB_OFFLINE", "1")
     root = tmp_path / "pen"
     # Seed 5 fails with the DAPG expert and seeds 6, 7 succeed, so slot 0 is retried with 5 + 2.
+    # fast rendering: what is tested here is the oracle and the episodes kept, not the frames (a pen frame
+    # in the default quality costs the software renderer several times as much)
     assert main(["collect", "dataset=adroit_pen", "episodes=2", "seed=5", "image_size=32", "workers=1",
-                 f"root={root}", f"oracle_path={oracle_file}"]) == 0
+                 "render_quality=fast", f"root={root}", f"oracle_path={oracle_file}"]) == 0
     assert not cache_path("pen").exists()  # the local copy was used where it is
     meta = read_metadata(root)
     assert [e["seed"] for e in meta["episodes"]] == [7, 6] and meta["success_rate"] == 1.0
