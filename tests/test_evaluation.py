@@ -12,7 +12,8 @@ from lfs_lerobot.envs.configuration_envs import LfsDmcEnvConfig
 from lfs_lerobot.evaluation import Evaluator
 
 # walker-stand's reward is dense, so every seed (initial pose) and every action shows in the return.
-ENV = {"type": "lfs_dmc", "task": "walker_stand", "cameras": ["side"], "image_size": 32, "episode_length": 15}
+ENV = {"type": "lfs_dmc", "task": "walker_stand", "cameras": ["side"], "image_size": 32, "episode_length": 15,
+       "render_quality": "fast"}
 
 
 @pytest.fixture(scope="module")
