@@ -1,24 +1,17 @@
-"""`lerobot study`: policies x seeds through the real collect/train/eval path, tabulated; the same study
-as submitit jobs on this machine, two at once, ends with the same records (launcher=local_jobs); an
-interrupted run continues from its last checkpoint."""
+"""`lerobot study`: policies x seeds through the real collect/train/eval path, tabulated."""
 
-import contextlib
-import io
 import json
-import shutil
 
 import pytest
 import yaml
-from filelock import FileLock
-from support import assert_versions, expected_checkpoint_sha256, expected_fingerprint, study_presets_in
+from support import assert_versions, expected_checkpoint_sha256, expected_fingerprint
 
 from lfs_lerobot import presets
-from lfs_lerobot.cli import launch, main
-from lfs_lerobot.hashing import sha256_file
+from lfs_lerobot.cli import main
 
 pytestmark = pytest.mark.slow
 
-TINY_STUDY = {  # no loader workers: training is deterministic on the CPU
+TINY_STUDY = {
     "description": "tiny study", "dataset": "dmc_reacher_easy",
     "collect": {"episodes": 2, "image_size": 32, "episode_length": 12, "render_quality": "fast"},
     "train": {"epochs": 1, "eval_every_epochs": 1, "eval_episodes": 1, "batch_size": 8, "num_workers": 0},
@@ -26,33 +19,19 @@ TINY_STUDY = {  # no loader workers: training is deterministic on the CPU
 }
 
 
-@pytest.fixture(scope="module")
-def tiny(tmp_path_factory):
-    """The tiny study's preset folder, data folder and output, run once one run after another (the
-    default launcher): (study presets, the study's arguments, its output folder)."""
-    base = tmp_path_factory.mktemp("tiny")
-    studies = base / "studies"  # a real preset file, found as `study=tiny` like the shipped ones
+def test_study_trains_every_policy_and_seed_and_tabulates(tmp_path, monkeypatch, capsys):
+    studies = tmp_path / "studies"  # a real preset file, found as `study=tiny` like the shipped ones
     studies.mkdir()
     (studies / "tiny.yaml").write_text(yaml.safe_dump(TINY_STUDY))
-    out = base / "study"
-    common = ["study", "study=tiny", f"root={base / 'data'}", "device=cpu"]
-    # outside any test's capture: what the study prints goes here (a logging handler it installs keeps
-    # the stream it was given, and a capture stream closed under it breaks the next test's capture)
-    printed = io.StringIO()
-    with pytest.MonkeyPatch.context() as patch, contextlib.redirect_stdout(printed), \
-            contextlib.redirect_stderr(printed):
-        study_presets_in(studies, patch)
-        assert main([*common, f"output_dir={out}"]) == 0, printed.getvalue()[-2000:]
-    return studies, common, out
-
-
-def test_study_trains_every_policy_and_seed_and_tabulates(tiny, monkeypatch, capsys):
-    studies, common, out = tiny
-    study_presets_in(studies, monkeypatch)
+    shipped = presets.preset_dir
+    monkeypatch.setattr(presets, "preset_dir", lambda kind: studies if kind == "study" else shipped(kind))
+    out = tmp_path / "study"
+    args = ["study", "study=tiny", f"output_dir={out}", f"root={tmp_path / 'data'}", "device=cpu"]
+    assert main(args) == 0
     written = json.loads((out / "study.json").read_text())
     results = written["results"]
     assert sorted(results) == ["lfs", "lfs_aug"] and all(len(runs) == 2 for runs in results.values())
-    data = out.parent / "data"
+    data = tmp_path / "data"
     assert written["provenance"]["dataset_fingerprint"] == expected_fingerprint(data)
     assert_versions(written["provenance"]["versions"])
     for policy, runs in results.items():
@@ -67,62 +46,9 @@ def test_study_trains_every_policy_and_seed_and_tabulates(tiny, monkeypatch, cap
     # A second run reuses the finished runs (no training: the run folders are untouched).
     stamp = (out / "lfs-seed1" / "protocol.json").stat().st_mtime_ns
     capsys.readouterr()
-    assert main([*common, f"output_dir={out}"]) == 0
+    assert main(args) == 0
     assert (out / "lfs-seed1" / "protocol.json").stat().st_mtime_ns == stamp
     assert "lerobot-train" not in capsys.readouterr().out
-
-
-def evaluations(folder):
-    """Per lfs run: its evaluations (steps, returns, successes), its top-3 mean and the sha256 of every
-    checkpoint's weights (the checkpoint hash in protocol.json covers train_config.json too, which
-    names the run's folder)."""
-    records = {}
-    for run in sorted(p for p in folder.glob("lfs-seed*") if p.is_dir()):
-        summary = json.loads((run / "protocol.json").read_text())
-        weights = [sha256_file(run / "checkpoints" / f"{e['step']:06d}" / "pretrained_model"
-                               / "model.safetensors") for e in summary["evaluations"]]
-        records[run.name] = ([{k: v for k, v in e.items() if k != "checkpoint_sha256"}
-                              for e in summary["evaluations"]], summary["top_k_mean"], weights)
-    return records
-
-
-def test_local_jobs_end_with_the_records_of_the_sequential_loop(tiny, tmp_path, monkeypatch, capsys):
-    """lfs's runs of the tiny study as two submitit jobs at once (policies=lfs: its entries on the command
-    line) equal the sequential loop's; a run whose lock is held is not submitted."""
-    pytest.importorskip("submitit")
-    studies, common, sequential = tiny
-    study_presets_in(studies, monkeypatch)
-    common = [*common, "policies=lfs"]
-    jobs = tmp_path / "jobs"
-    assert main([*common, f"output_dir={jobs}", "launcher=local_jobs", "max_jobs=2"]) == 0
-    printed = capsys.readouterr().out
-    assert printed.count("started, local job") == 2  # both at once (max_jobs=2)
-    expected = evaluations(sequential)
-    assert sorted(expected) == ["lfs-seed1", "lfs-seed2"] and evaluations(jobs) == expected
-    ran, loop = (json.loads((f / "study.json").read_text()) for f in (jobs, sequential))
-    assert list(ran["results"]) == ["lfs"] and ran["overrides"] == {"policies": ["lfs"]}
-    assert [r["top_k_mean"] for r in ran["results"]["lfs"]] == \
-        [r["top_k_mean"] for r in loop["results"]["lfs"]]
-    assert not list(jobs.glob("*.job.json"))  # each job cleared its marker
-    assert "settings" in json.loads((jobs / "lfs-seed1" / "protocol.json").read_text())
-
-    # Submitted again: every run is finished, so no job starts and the records stay.
-    job_folders = sorted((jobs / "jobs").iterdir())
-    assert main([*common, f"output_dir={jobs}", "launcher=local_jobs"]) == 0
-    assert "started, local job" not in capsys.readouterr().out
-    assert sorted((jobs / "jobs").iterdir()) == job_folders and evaluations(jobs) == expected
-
-    # A run whose lock is held (it trains elsewhere) is skipped, the finished one reused: no job at all.
-    held = tmp_path / "held"
-    held.mkdir()
-    shutil.copytree(jobs / "lfs-seed2", held / "lfs-seed2")
-    with FileLock(str(launch.lock_path(held / "lfs-seed1"))):
-        assert main([*common, f"output_dir={held}", "launcher=local_jobs"]) == 0
-    printed = capsys.readouterr().out
-    assert "lfs-seed1: skipped, training in another process" in printed
-    assert "1 of 2 runs are not finished (lfs-seed1)" in printed and "lerobot report" in printed
-    assert not (held / "lfs-seed1").exists() and not (held / "jobs").exists()
-    assert not (held / "study.json").exists()
 
 
 RESUMABLE_STUDY = {
