@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from browser import Browser, browser_binary, save
+from support import reacher_plan
 
 pytestmark = pytest.mark.slow
 TIMEOUT_S = 45  # each wait; the whole test takes about 30-50 s on 2 busy cores
@@ -84,10 +85,25 @@ def drawn_image(screenshot: np.ndarray, frame: np.ndarray) -> tuple[np.ndarray, 
     return screenshot[rows][:, cols], (top, bottom, left, right)
 
 
-def test_web_viewer_draws_the_episodes_camera(tiny_reacher_dataset, dataset, tmp_path):
+@pytest.fixture(scope="module")
+def default_rendered(tmp_path_factory):
+    """The tiny reacher dataset at the default rendering quality: `drawn_image` finds the camera panel by
+    the frame's dominant colour, and the fast-rendered frame's dark blue is also the viewer's selection
+    colour (the session's tiny datasets render fast)."""
+    from lerobot.datasets import LeRobotDataset
+
+    from lfs_lerobot.collect import collect
+
+    root = collect(reacher_plan(tmp_path_factory.mktemp("data") / "reacher", render_quality="default"))
+    return root, LeRobotDataset("lfs/dmc_reacher_easy", root=root)
+
+
+def test_web_viewer_draws_the_episodes_camera(default_rendered, tmp_path):
     from PIL import Image
 
     from lfs_lerobot.viz.dataset import to_hwc_uint8
+
+    tiny_reacher_dataset, dataset = default_rendered
 
     binary = browser_binary()  # skipped (failed under CI) where the browser is missing
     last = dataset.meta.episodes[0]["length"] - 1
