@@ -144,8 +144,8 @@ def test_web_viewer_draws_the_episodes_camera(default_rendered, tmp_path):
     finally:
         if viz.poll() is None:
             viz.send_signal(signal.SIGINT)  # what Ctrl-C does: the command stops serving and returns
-            try:
-                viz.wait(timeout=15)
+            try:  # its output read meanwhile: a full pipe would keep it from exiting
+                viz.communicate(timeout=60)
             except subprocess.TimeoutExpired:
                 viz.kill()
                 viz.wait()
