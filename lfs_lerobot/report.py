@@ -220,14 +220,15 @@ def _other_policies(rows: list[dict[str, Any]]) -> list[str]:
     return lines
 
 
-def _band(ax, curves: list[list[tuple[float, float]]], label: str) -> None:
+def _band(ax, curves: list[list[tuple[float, float]]], label: str, fmt: str = "-", band_alpha: float = 0.2,
+          **style) -> None:
     """Mean over the runs' curves (cut to the shortest) with a min-max band."""
     length = min(len(c) for c in curves)
     epochs = np.array([e for e, _ in curves[0][:length]])
     values = np.array([[v for _, v in c[:length]] for c in curves])
-    ax.plot(epochs, values.mean(0), marker="o", label=label)
+    (line,) = ax.plot(epochs, values.mean(0), fmt, marker="o", label=label, **style)
     if len(curves) > 1:
-        ax.fill_between(epochs, values.min(0), values.max(0), alpha=0.2)
+        ax.fill_between(epochs, values.min(0), values.max(0), color=line.get_color(), alpha=band_alpha)
 
 
 def plot_curves(rows: list[dict[str, Any]], path: Path) -> Path:
@@ -292,15 +293,9 @@ def plot_epochs(rows: list[dict[str, Any]], path: Path) -> Path:
         for i, row in enumerate(same):
             for colour, policy in zip(("C0", "C1"), POLICIES, strict=True):
                 curves = row["policies"][policy]["curves"]
-                if not curves:
-                    continue
-                length = min(len(c) for c in curves)
-                epochs = np.array([e for e, _ in curves[0][:length]])
-                values = np.array([[v for _, v in c[:length]] for c in curves])
-                ax.plot(epochs, values.mean(0), styles[i % len(styles)], color=colour, marker="o", ms=3,
-                        label=f"{policy} ({row['scale']})" if row["scale"] else policy)
-                if len(curves) > 1:
-                    ax.fill_between(epochs, values.min(0), values.max(0), color=colour, alpha=0.12)
+                if curves:
+                    _band(ax, curves, f"{policy} ({row['scale']})" if row["scale"] else policy,
+                          styles[i % len(styles)], band_alpha=0.12, color=colour, ms=3)
         paper = PAPER_TABLE2.get(task, {})
         for colour, policy in zip(("C0", "C1"), POLICIES, strict=True):
             if policy in paper:
