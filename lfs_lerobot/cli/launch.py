@@ -179,11 +179,13 @@ def busy(run_dir: Path) -> str | None:
 
 
 def executor(launch: Launch, jobs_dir: Path, name: str):
-    """submitit's executor for `launch`, its logs and pickles in `jobs_dir` (`%j`: the job id)."""
+    """submitit's executor for `launch`, its logs and pickles in `jobs_dir` (SLURM's: a folder per job)."""
     import submitit
 
     if launch.launcher == "local_jobs":
-        ex = submitit.LocalExecutor(folder=str(jobs_dir / "%j"))
+        # One folder for every local job: with `%j`, the job's controller can start before submitit has
+        # made the folder named by its process id, and then fails to open its log there (seen under load).
+        ex = submitit.LocalExecutor(folder=str(jobs_dir))
         ex.update_parameters(timeout_min=launch.time_min)
         return ex
     ex = submitit.SlurmExecutor(folder=str(jobs_dir / "%j"))

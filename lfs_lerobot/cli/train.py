@@ -494,6 +494,24 @@ def smaller_variant(values: dict[str, str], env: dict[str, Any], frames: int) ->
     return keys, total
 
 
+# bf16 autocast on a CPU without bf16 instructions is emulated: at Adroit pen 256 px (lfs_aug, batch 256) an
+# AVX2-only EPYC took 27-35 s a step in bf16 against 5-6 s in fp32 (docs/performance.md).
+BF16_WITHOUT_INSTRUCTIONS = (
+    "warning: precision=bf16 on a CPU without bf16 instructions (neither AVX512-BF16 nor AMX): autocast "
+    "emulates bf16 here, about 5x slower than fp32 (docs/performance.md); pass precision=fp32 here")
+
+
+def cpu_has_bf16() -> bool:
+    """Whether this CPU computes bf16 natively (AVX512-BF16 or AMX), as torch's CPU dispatch sees it."""
+    import torch
+
+    names = ("_is_avx512_bf16_supported", "_is_amx_tile_supported")
+    probes = [getattr(torch.cpu, name, None) for name in names]
+    if not any(probes):
+        return True  # a torch without the probes: no claim either way
+    return any(probe() for probe in probes if probe is not None)
+
+
 def plan_lines(settings: RunSettings, env: dict[str, Any], schedule: Schedule, config: ProtocolConfig,
                frames: int, values: dict[str, str], has_env: bool = True) -> list[str]:
     """What the run will do and about how long it takes, printed before it starts."""
@@ -512,6 +530,9 @@ def plan_lines(settings: RunSettings, env: dict[str, Any], schedule: Schedule, c
     where = f"for this project's 2-core CPU only (not measured on {gpu})" if gpu else \
         "on this project's 2-core CPU"
     lines += run.lines(f"estimate {where}, rates in lfs_lerobot/estimate.py")
+    amp = settings.policy.get("use_amp")
+    if amp is not None and amp.value and gpu is None and not cpu_has_bf16():
+        lines.append(BF16_WITHOUT_INSTRUCTIONS)
     if run.total_s > estimate.HOUR_S and gpu is None:
         keys, total = smaller_variant(values, env, frames)
         if keys:

@@ -1,6 +1,8 @@
 """Where each value of a `lerobot train` run comes from: a dataclass default, a preset or the command line."""
 
+import os
 import re
+from pathlib import Path
 
 import pytest
 
@@ -72,3 +74,21 @@ def test_long_runs_train_the_convnet_compiled_short_ones_plain(tiny_reacher_data
     assert not any("compile_encoder" in a for a in short_run.lerobot_train_args())
     # The pre-trained-encoder policies have no such field: nothing is added.
     assert "compile_encoder" not in TrainPlan({**base, "policy": "r3m", "steps": "5000"}).settings.policy
+
+
+def _cpuinfo_has_bf16() -> bool:
+    """Read independently of torch: the kernel's CPU flags."""
+    flags = set(Path("/proc/cpuinfo").read_text().split())
+    return bool(flags & {"avx512_bf16", "amx_bf16"})
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/cpuinfo"), reason="reads the CPU flags from /proc/cpuinfo")
+def test_bf16_on_a_cpu_without_bf16_instructions_is_flagged_in_the_plan(tiny_reacher_dataset):
+    from lfs_lerobot.cli.train import TrainPlan
+
+    base = {"policy": "lfs_aug", "dataset": "dmc_reacher_easy", "root": str(tiny_reacher_dataset),
+            "device": "cpu", "steps": "10"}
+    lines = TrainPlan({**base, "precision": "bf16"}).plan_lines()
+    warned = [line for line in lines if "precision=bf16" in line]
+    assert len(warned) == (0 if _cpuinfo_has_bf16() else 1), lines
+    assert not any("precision=bf16" in line for line in TrainPlan({**base, "precision": "fp32"}).plan_lines())

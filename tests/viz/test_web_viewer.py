@@ -110,7 +110,8 @@ def test_web_viewer_draws_the_episodes_camera(default_rendered, tmp_path):
     frames = {t: to_hwc_uint8(dataset[t]["observation.images.fixed"]) for t in (0, last)}
     web_port, grpc_port = free_port(), free_port()
     viz = subprocess.Popen(
-        [sys.executable, "-c", "import sys; from lfs_lerobot.cli import main; sys.exit(main())", "viz",
+        [sys.executable, "-X", "faulthandler", "-c",
+         "import sys; from lfs_lerobot.cli import main; sys.exit(main())", "viz",
          "dataset=dmc_reacher_easy", f"root={tiny_reacher_dataset}", "episode=0", "serve=true",
          f"web_port={web_port}", f"grpc_port={grpc_port}"],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
@@ -142,12 +143,14 @@ def test_web_viewer_draws_the_episodes_camera(default_rendered, tmp_path):
         assert min(bottom - top, right - left) >= 3 * frames[last].shape[0]
         assert np.abs(drawn.astype(int) - frames[0]).mean() > error + 1
     finally:
+        output = b""
         if viz.poll() is None:
             viz.send_signal(signal.SIGINT)  # what Ctrl-C does: the command stops serving and returns
             try:  # its output read meanwhile: a full pipe would keep it from exiting
-                viz.communicate(timeout=60)
-            except subprocess.TimeoutExpired:
-                viz.kill()
-                viz.wait()
+                output = viz.communicate(timeout=60)[0]
+            except subprocess.TimeoutExpired:  # where it hangs: faulthandler prints every thread's stack
+                viz.send_signal(signal.SIGABRT)
+                output = viz.communicate()[0]
         viz.stdout.close()
-    assert viz.returncode == 0
+    assert viz.returncode == 0, f"Ctrl-C did not stop the command (exit {viz.returncode}):\n" + \
+        output.decode(errors="replace")[-4000:]
