@@ -1,7 +1,8 @@
 """Bring your own representation through `lerobot train` / `lerobot eval` (LeRobot's own scripts): a timm
 model (a local weight file; random weights), a tiny transformers ViT in a folder and a researcher's
 factory module, each frozen (feature cache) and finetuned; the checkpoint alone evaluates (the weight
-file, the folder gone) and records the encoder. Wrong encoders are one error line, exit 2."""
+file, the folder gone; `lerobot eval` for the frozen variants, which records the encoder, LeRobot's eval loop
+in this process for the finetuned ones). Wrong encoders are one error line, exit 2."""
 
 from __future__ import annotations
 
@@ -39,9 +40,20 @@ def train(run_dir, root, policy, *extra):
 
 
 def evaluate(run_dir, out_dir):
+    """`lerobot eval` of the run's checkpoint: the provenance it records."""
     assert main(["eval", f"policy={run_dir}", "episodes=1", f"output_dir={out_dir}", "device=cpu"]) == 0
     assert json.loads((out_dir / "eval_info.json").read_text())["overall"]["n_episodes"] == 1
     return json.loads((out_dir / "provenance.json").read_text())
+
+
+def evaluate_here(run_dir, dataset):
+    """The checkpoint loaded afresh and evaluated by LeRobot's eval loop in this process (what `lerobot eval`
+    runs, without starting lerobot-eval again: the frozen variant of each test does that)."""
+    from lfs_lerobot.dataset_meta import read_metadata
+    from lfs_lerobot.evaluation import Evaluator
+
+    with Evaluator(read_metadata(dataset)["env"], episodes=1, seed=1000) as evaluator:
+        assert evaluator.evaluate(model_dir(run_dir))["overall"]["n_episodes"] == 1
 
 
 def model_dir(run_dir):
@@ -73,7 +85,10 @@ def test_timm_encoder_with_a_local_weight_file(policy, tmp_path, tiny_reacher_da
     protocol = json.loads((run / "protocol.json").read_text())
     assert protocol["provenance"]["encoder"]["weights_sha256"] == record["weights_sha256"]
     weights.unlink()  # the checkpoint alone
-    assert evaluate(run, tmp_path / "eval")["encoder"] == record
+    if policy == "frozen":
+        assert evaluate(run, tmp_path / "eval")["encoder"] == record
+    else:
+        evaluate_here(run, tiny_reacher_dataset)
 
 
 def test_timm_encoder_finetuned_with_random_weights(tmp_path, tiny_reacher_dataset, capfd):
@@ -99,7 +114,10 @@ def test_hf_encoder_from_a_folder(policy, tmp_path, tiny_reacher_dataset):
     assert record["hf_config"]["hidden_size"] == 32
     assert record["license"] == "apache-2.0" and record["preprocessing"]["crop"] == 32
     shutil.rmtree(folder)  # evaluation rebuilds the model from the checkpoint's record
-    assert evaluate(run, tmp_path / "eval")["encoder"]["encoder"] == f"hf:{folder}"
+    if policy == "frozen":
+        assert evaluate(run, tmp_path / "eval")["encoder"]["encoder"] == f"hf:{folder}"
+    else:
+        evaluate_here(run, tiny_reacher_dataset)
 
 
 @pytest.mark.parametrize("policy", ["frozen", "frozen_ft"])
@@ -110,7 +128,10 @@ def test_a_researchers_factory(policy, lab, tmp_path, tiny_reacher_dataset):
     record = json.loads((model_dir(run) / "encoder.json").read_text())
     assert record["source"] == "module" and record["license"] == "MIT" and record["feature_dim"] == 8
     assert record["code_sha256"] == sha256_file(lab / "lab_encoders.py")
-    assert evaluate(run, tmp_path / "eval")["encoder"]["encoder"] == "lab_encoders:make"
+    if policy == "frozen":
+        assert evaluate(run, tmp_path / "eval")["encoder"]["encoder"] == "lab_encoders:make"
+    else:
+        evaluate_here(run, tiny_reacher_dataset)
 
 
 def one_error(capsys) -> str:

@@ -79,14 +79,23 @@ def test_existing_output_dir_is_refused(tiny_reacher_dataset, tmp_path, capsys):
     assert code == 2 and "already exists" in capsys.readouterr().err
 
 
-def test_paper_protocol_evaluates_every_checkpoint_at_its_epoch(tmp_path, tiny_reacher_dataset):
-    run_dir = tmp_path / "run"
+def paper_args(run_dir, dataset) -> list[str]:
     # 24 frames / batch 4 = 6 steps per epoch: 2 epochs, an evaluation after each.
-    code = main(["train", "policy=lfs", "dataset=dmc_reacher_easy", f"root={tiny_reacher_dataset}",
-                 "epochs=2",
-                 "eval_every_epochs=1", "batch_size=4", "num_workers=0", f"output_dir={run_dir}",
-                 "eval_episodes=2", "device=cpu", "protocol=paper"])
-    assert code == 0
+    return ["train", "policy=lfs", "dataset=dmc_reacher_easy", f"root={dataset}", "epochs=2",
+            "eval_every_epochs=1", "batch_size=4", "num_workers=0", f"output_dir={run_dir}",
+            "eval_episodes=2", "device=cpu"]
+
+
+@pytest.fixture(scope="module")
+def paper_run(tmp_path_factory, tiny_reacher_dataset):
+    """One finished run of the paper protocol (the default), shared by the tests that only read it."""
+    run_dir = tmp_path_factory.mktemp("paper") / "run"
+    assert main(paper_args(run_dir, tiny_reacher_dataset)) == 0
+    return run_dir
+
+
+def test_paper_protocol_evaluates_every_checkpoint_at_its_epoch(paper_run):
+    run_dir = paper_run
     report = json.loads((run_dir / "protocol.json").read_text())
     assert [e["step"] for e in report["evaluations"]] == [6, 12]
     assert [e["epoch"] for e in report["evaluations"]] == [1.0, 2.0]
@@ -96,14 +105,12 @@ def test_paper_protocol_evaluates_every_checkpoint_at_its_epoch(tmp_path, tiny_r
         assert evaluation["episodes"] == 2 and [e["seed"] for e in info["per_episode"]] == [1000, 1001]
 
 
-def test_resume_continues_only_a_run_started_with_the_same_settings(tmp_path, tiny_reacher_dataset, capsys):
-    run_dir = tmp_path / "run"
-    args = ["train", "policy=lfs", "dataset=dmc_reacher_easy", f"root={tiny_reacher_dataset}", "epochs=2",
-            "eval_every_epochs=1", "batch_size=4", "num_workers=0", f"output_dir={run_dir}",
-            "eval_episodes=1", "device=cpu"]
-    assert main([*args[:-2], f"output_dir={tmp_path / 'none'}", "resume=true"]) == 2
+def test_resume_continues_only_a_run_started_with_the_same_settings(paper_run, tmp_path, tiny_reacher_dataset,
+                                                                     capsys):
+    run_dir = paper_run
+    args = paper_args(run_dir, tiny_reacher_dataset)
+    assert main([*paper_args(tmp_path / "none", tiny_reacher_dataset), "resume=true"]) == 2
     assert "no checkpoint to resume there" in capsys.readouterr().err
-    assert main(args) == 0
     infos = sorted((run_dir / "protocol").rglob("eval_info.json"))
     stamps = [p.stat().st_mtime_ns for p in infos]
     capsys.readouterr()

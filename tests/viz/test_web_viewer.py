@@ -152,5 +152,6 @@ def test_web_viewer_draws_the_episodes_camera(default_rendered, tmp_path):
                 viz.send_signal(signal.SIGABRT)
                 output = viz.communicate()[0]
         viz.stdout.close()
-    assert viz.returncode == 0, f"Ctrl-C did not stop the command (exit {viz.returncode}):\n" + \
-        output.decode(errors="replace")[-4000:]
+    printed = output.decode(errors="replace")
+    stacks = printed.partition("Fatal Python error")[2].partition("Extension modules")[0]
+    assert viz.returncode == 0, f"Ctrl-C did not stop the command (exit {viz.returncode}):\n{stacks[:6000]}"
