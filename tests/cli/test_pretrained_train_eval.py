@@ -1,5 +1,6 @@
 """Pre-trained-encoder policies through LeRobot's own scripts: train -> save -> load -> eval, for a frozen
-(cached) and a finetuned policy; the checkpoint must work once the encoder weight file is gone."""
+(cached) and a finetuned policy; the checkpoint must work once the encoder weight file is gone (`lerobot
+eval` of the frozen one)."""
 
 import json
 import shutil
@@ -54,7 +55,10 @@ def test_finetuned_mvp_with_random_weights_round_trip(tmp_path, tiny_reacher_dat
     config = json.loads((model / "config.json").read_text())
     assert config["type"] == "mvp_ft_aug" and config["finetune"] and config["augmentation"] == "shift"
     assert config["random_weights"] is True  # the run is marked as such
-    assert evaluate(run_dir, tmp_path / "eval") == 1
+    # lerobot train loaded the saved checkpoint and evaluated it with LeRobot's eval loop (protocol=final);
+    # `lerobot eval` of a checkpoint is the r3m test's
+    (evaluation,) = json.loads((run_dir / "protocol.json").read_text())["evaluations"]
+    assert evaluation["step"] == 3 and evaluation["episodes"] == 1
 
 
 def test_encoder_keys_map_to_policy_fields(tiny_reacher_dataset, tmp_path, weight_files):
