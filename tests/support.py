@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import signal
 from collections import defaultdict
 from pathlib import Path
 
@@ -133,3 +134,11 @@ def study_presets_in(folder: Path, monkeypatch) -> Path:
     shipped = presets.preset_dir
     monkeypatch.setattr(presets, "preset_dir", lambda kind: folder if kind == "study" else shipped(kind))
     return folder
+
+
+def ctrl_c_enabled() -> None:
+    """`preexec_fn` of a child that a test stops with SIGINT: there SIGINT is delivered and handled by
+    default, whatever the test runner inherited (one started in the background by a non-interactive
+    shell has SIGINT ignored, and its children inherit that: Python then raises no KeyboardInterrupt)."""
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

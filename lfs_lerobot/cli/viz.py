@@ -80,9 +80,6 @@ def viewer(values: dict[str, str], application_id: str) -> Iterator:
                 time.sleep(1)
         except KeyboardInterrupt:
             pass
-        # Closed here, not by Rerun at exit: there it flushes to the viewers still connected, and waits
-        # for a browser gone without closing its connection (seen: Ctrl-C left the command running).
-        stream.disconnect()
         return
     if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
         raise PresetError("No display to open the Rerun viewer on: pass save=FILE.rrd or serve=true.")

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from lerobot.datasets import LeRobotDataset
+from support import ctrl_c_enabled
 from twin_recording import TINY, record_args
 
 from lfs_lerobot.cli import main
@@ -67,13 +68,6 @@ def test_bad_choices_are_explained(tmp_path, capsys):
     assert "task=wave: expected one of reach, pick" in capsys.readouterr().err
     assert main(["collect", "dataset=xarm_pick"]) == 2
     assert "record it with `lerobot record robot=xarm7_sim task=pick" in capsys.readouterr().err.lower()
-
-
-def ctrl_c_enabled() -> None:
-    """In the child: SIGINT delivered and handled by default, whatever the test runner inherited
-    (a runner started in the background, or a library, may have SIGINT ignored or blocked)."""
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def test_an_interrupted_recording_resumes_without_losing_saved_episodes(tmp_path):

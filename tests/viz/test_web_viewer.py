@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from browser import Browser, browser_binary, save
-from support import reacher_plan
+from support import ctrl_c_enabled, reacher_plan
 
 pytestmark = pytest.mark.slow
 TIMEOUT_S = 45  # each wait; the whole test takes about 30-50 s on 2 busy cores
@@ -114,7 +114,7 @@ def test_web_viewer_draws_the_episodes_camera(default_rendered, tmp_path):
          "import sys; from lfs_lerobot.cli import main; sys.exit(main())", "viz",
          "dataset=dmc_reacher_easy", f"root={tiny_reacher_dataset}", "episode=0", "serve=true",
          f"web_port={web_port}", f"grpc_port={grpc_port}"],
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, preexec_fn=ctrl_c_enabled)
     try:
         with Browser(1280, 800, binary) as page:  # starts while the command loads the dataset
             url = printed_url(viz, TIMEOUT_S)
