@@ -494,11 +494,10 @@ def smaller_variant(values: dict[str, str], env: dict[str, Any], frames: int) ->
     return keys, total
 
 
-# bf16 autocast on a CPU without bf16 instructions is emulated: at Adroit pen 256 px (lfs_aug, batch 256) an
-# AVX2-only EPYC took 27-35 s a step in bf16 against 5-6 s in fp32 (docs/performance.md).
+# Without bf16 instructions, bf16 autocast on the CPU is emulated (the measurement: docs/performance.md).
 BF16_WITHOUT_INSTRUCTIONS = (
     "warning: precision=bf16 on a CPU without bf16 instructions (neither AVX512-BF16 nor AMX): autocast "
-    "emulates bf16 here, about 5x slower than fp32 (docs/performance.md); pass precision=fp32 here")
+    "emulates bf16, about 5x slower than fp32 (docs/performance.md); pass precision=fp32 on this machine")
 
 
 def cpu_has_bf16() -> bool:
