@@ -1,0 +1,26 @@
+# Pen's far camera, beside table2_pen (the near, `fixed` camera): does random shift pay there?
+description: "Pen, far view: lfs vs lfs_aug on Adroit pen's vil_camera, 100 DAPG demos, 84 px"
+# Why: table2_pen and pen_256px train on the near view, where our lfs reaches the DAPG expert's level
+# (51.6-62.7% against its 64%) and beats lfs_aug, while the paper's Adroit figures average the near
+# and the far view (its appendix shows each). In the far view the hand and the pen are smaller, so
+# overfitting 100 demos without augmentation may cost lfs more there. Everything else is table2_pen's
+# (84 px, fast rendering, 30 epochs evaluated every 5 on 25 episodes, fp32), one seed: the issue's
+# "one small, pre-registered run" per candidate.
+# Pre-registered reading (written before the runs): the near view's seed 1 gives lfs_aug - lfs =
+# -13.4 points; one seed's difference of two top-3 means at 25 episodes has a standard deviation of
+# about 6.7 points (binomial noise of 6 evaluations, measured on table2_pen's records). The view is
+# named a cause if the far view's lfs_aug - lfs is above +13.4 (two SDs above 0), and then seeds 2-3
+# follow; below -13.4 it is ruled out; in between it is undecided at one seed.
+scale: "84 px, far view (vil_camera), 100 demos, 30 epochs (evaluated every 5, 25 episodes, top-3 mean), 1 seed"
+dataset: adroit_pen
+collect:
+  episodes: 100
+  image_size: 84
+  render_quality: fast
+train:
+  camera: vil_camera
+  epochs: 30
+  eval_every_epochs: 5
+  eval_episodes: 25
+policies: [lfs, lfs_aug]
+seeds: [1]
