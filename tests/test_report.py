@@ -253,3 +253,13 @@ def test_a_task_at_two_scales_gets_a_row_each_their_differences_and_an_epochs_fi
     reacher_panel = image[30:-30, 40:image.shape[1] // 2 - 20]
     pen_panel = image[30:-30, image.shape[1] // 2 + 40:-20]
     assert reacher_panel.std() > pen_panel.std() > 0  # four curves beside two: more drawn
+
+
+def test_a_study_on_another_camera_is_its_own_row_labelled_by_the_camera(tmp_path):
+    near = at_scale(PEN, 30, 84)
+    far = at_scale(study("adroit_pen", "success", lfs=[0.1, 0.2, 0.3], aug=[0.5, 0.5, 0.8], oracle=0.75),
+                   30, 84)
+    far["study"]["train"]["camera"] = "vil_camera"
+    text = write_report([near, far], tmp_path, "views", "lerobot report studies=x", "two views").read_text()
+    rows = [line.split(" | ")[:2] for line in text.splitlines() if line.startswith("| adroit")]
+    assert rows[:2] == [["| adroit_pen", "30 ep, 84 px"], ["| adroit_pen", "30 ep, 84 px, vil_camera"]]
