@@ -1,8 +1,8 @@
 """What every evaluation result records about how it was made, so a number can be traced and redone:
 the evaluation seeds, the test domain (`distraction`, and `background_dir` for video), the checkpoint's
 hash, the training dataset's content fingerprint, the pre-trained encoder (its name, source, weights
-hash, license: the checkpoint's encoder.json), and the versions of lfs-lerobot, LeRobot, torch, MuJoCo
-and dm_control."""
+hash, license: the checkpoint's encoder.json), and the versions of lfs-lerobot, LeRobot, torch, MuJoCo,
+dm_control and gymnasium-robotics."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ from lfs_lerobot.fingerprint import dataset_fingerprint
 from lfs_lerobot.hashing import sha256_file
 
 DISTRIBUTIONS = {"lfs_lerobot": "lerobot_policy_lfs", "lerobot": "lerobot", "torch": "torch",
-                 "mujoco": "mujoco", "dm_control": "dm-control"}
+                 "mujoco": "mujoco", "dm_control": "dm-control", "gymnasium_robotics": "gymnasium-robotics"}
 
 
 def versions() -> dict[str, str | None]:

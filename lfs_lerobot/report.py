@@ -363,6 +363,8 @@ def write_report(studies: list[dict[str, Any]], out: Path, name: str, command: s
         "",
         _wall_lines(studies) + " " + _median_total_line(rows),
         "",
+        _simulator_line(studies),
+        "",
         f"![learning curves]({curves.name})",
         "",
         f"![each task against epochs]({epochs.name})",
@@ -564,13 +566,39 @@ def write_robustness_report(studies: list[dict[str, Any]], out: Path, name: str,
     return path
 
 
-def _wall_lines(studies: list[dict[str, Any]]) -> str:
+def _study_labels(studies: list[dict[str, Any]]) -> list[str]:
+    """Each study's row label: its task, with its scale where the task has several rows."""
     tasks = [s["study"]["dataset"] for s in studies]
-    walls = [(row_label({"task": task, "scale": scale_label(s["study"]) if tasks.count(task) > 1 else ""}),
-              study_wall_s(s)) for task, s in zip(tasks, studies, strict=True)]
+    return [row_label({"task": task, "scale": scale_label(s["study"]) if tasks.count(task) > 1 else ""})
+            for task, s in zip(tasks, studies, strict=True)]
+
+
+def _wall_lines(studies: list[dict[str, Any]]) -> str:
+    walls = [(label, study_wall_s(s)) for label, s in zip(_study_labels(studies), studies, strict=True)]
     each = "; ".join(f"{task}: {_hours(w)}" for task, w in walls)
     return (f"Total wall time of the runs (their recorded `wall_s`, dataset collection not included): "
             f"{_hours(sum(w for _, w in walls))} ({each}).")
+
+
+SIMULATOR = ("mujoco", "dm_control", "gymnasium_robotics")  # what the records' provenance names
+
+
+def _simulator_line(studies: list[dict[str, Any]]) -> str:
+    """The simulator versions the runs were evaluated under, per row where the rows differ: pen on the
+    same seeds moves with a MuJoCo release, so rows under different ones are not comparable seed by seed."""
+    per_row = {}
+    for label, study in zip(_study_labels(studies), studies, strict=True):
+        found = set()
+        for runs in study["results"].values():
+            for run in runs:
+                versions = run.get("provenance", {}).get("versions", {})
+                found.add(", ".join(f"{name} {versions[name]}" for name in SIMULATOR if versions.get(name)))
+        per_row[label] = "; ".join(sorted(v or "unrecorded" for v in found)) or "unrecorded"
+    if len(set(per_row.values())) == 1:
+        return f"Simulator of every run: {next(iter(per_row.values()))}."
+    each = "; ".join(f"{label}: {versions}" for label, versions in per_row.items())
+    return ("Simulator versions differ between rows, so their figures on the same seeds are not comparable "
+            f"one to one (docs/protocol.md, \"Reproducing a record\"): {each}.")
 
 
 def _median_total_line(rows: list[dict[str, Any]]) -> str:

@@ -97,6 +97,7 @@ def assert_versions(versions: dict) -> None:
     from importlib.metadata import version
 
     import dm_control
+    import gymnasium_robotics
     import lerobot
     import mujoco
     import torch
@@ -105,6 +106,7 @@ def assert_versions(versions: dict) -> None:
     assert versions["mujoco"] == mujoco.__version__
     assert versions["lerobot"] == lerobot.__version__
     assert versions["dm_control"] == version("dm-control") and Path(dm_control.__file__).is_file()
+    assert versions["gymnasium_robotics"] == gymnasium_robotics.__version__
     assert versions["lfs_lerobot"] == version("lerobot_policy_lfs")
 
 

@@ -263,3 +263,20 @@ def test_a_study_on_another_camera_is_its_own_row_labelled_by_the_camera(tmp_pat
     text = write_report([near, far], tmp_path, "views", "lerobot report studies=x", "two views").read_text()
     rows = [line.split(" | ")[:2] for line in text.splitlines() if line.startswith("| adroit")]
     assert rows[:2] == [["| adroit_pen", "30 ep, 84 px"], ["| adroit_pen", "30 ep, 84 px, vil_camera"]]
+
+
+def test_the_report_names_the_simulator_and_flags_rows_made_under_different_ones(tmp_path):
+    def under(record: dict, mujoco: str, dm_control: str) -> dict:
+        versions = {"mujoco": mujoco, "dm_control": dm_control, "torch": "2.11.0"}
+        return {**record, "results": {p: [{**r, "provenance": {"versions": versions}} for r in runs]
+                                      for p, runs in record["results"].items()}}
+
+    near = under(at_scale(PEN, 30, 84), "4.1.0", "1.0.53")
+    same = write_report([near, under(at_scale(PEN, 30, 256), "4.1.0", "1.0.53")], tmp_path, "same", "c", "s")
+    assert "Simulator of every run: mujoco 4.1.0, dm_control 1.0.53." in same.read_text()
+    far = under(at_scale(PEN, 30, 84), "4.2.0", "1.0.54")
+    far["study"]["train"]["camera"] = "vil_camera"
+    text = write_report([near, far], tmp_path, "mixed", "c", "s").read_text()
+    line = next(line for line in text.splitlines() if line.startswith("Simulator versions differ"))
+    assert line.endswith("adroit_pen (30 ep, 84 px): mujoco 4.1.0, dm_control 1.0.53; "
+                         "adroit_pen (30 ep, 84 px, vil_camera): mujoco 4.2.0, dm_control 1.0.54.")
