@@ -140,8 +140,10 @@ def task_rows(study: dict[str, Any]) -> dict[str, Any]:
         if policy not in POLICIES:
             values = [r["top_k_mean"] * scale for r in runs]
             note = encoder_note(runs, policy)
+            encoders = [(r.get("provenance") or {}).get("encoder") or {} for r in runs]
+            random = any(e.get("random_weights") for e in encoders)
             row["others"][policy] = {"values": values, "interval": mean_interval(values) if values else None,
-                                     "label": f"{policy} ({note})" if note else policy}
+                                     "label": f"{policy} ({note})" if note else policy, "random": random}
     control, treated = (row["policies"][p]["values"] for p in POLICIES)
     row["difference"] = difference_interval(treated, control) if treated and control else None
     oracle = study.get("oracle")
@@ -214,11 +216,18 @@ def _other_policies(rows: list[dict[str, Any]]) -> list[str]:
     if not others:
         return []
     lines = ["", "Other policies of these studies (a pre-trained encoder: its name; the sha256 of its "
-             "weights as trained from; its license):", "", "| task | policy | mean [95% CI] | seeds |",
-             "|---|---|---|---|"]
+             "weights as trained from; its license), and each against the row's lfs_aug (Welch's 95% "
+             "interval):", "", "| task | scale | policy | mean [95% CI] | minus lfs_aug | seeds |",
+             "|---|---|---|---|---|---|"]
     for row, _, cell in others:
-        lines.append(f"| {row['task']} | {cell['label']} | "
-                     f"{_fmt(*cell['interval']) if cell['interval'] else '-'} | {len(cell['values'])} |")
+        aug = row["policies"]["lfs_aug"]["values"]
+        versus = _fmt(*difference_interval(cell["values"], aug)) if cell["values"] and aug else "-"
+        mean = _fmt(*cell["interval"]) if cell["interval"] else "-"
+        lines.append(f"| {row['task']} | {row.get('scale') or '-'} | {cell['label']} | {mean} | {versus} "
+                     f"| {len(cell['values'])} |")
+    if any(cell.get("random") for _, _, cell in others):
+        lines += ["", "Random weights: the encoder as initialised, never trained (each seed its own draw), a "
+                  "random-feature reference for what pre-training adds, not the pre-trained model."]
     return lines
 
 
@@ -580,7 +589,7 @@ def _wall_lines(studies: list[dict[str, Any]]) -> str:
             f"{_hours(sum(w for _, w in walls))} ({each}).")
 
 
-SIMULATOR = ("mujoco", "dm_control", "gymnasium_robotics")  # what the records' provenance names
+SIMULATOR = ("mujoco", "dm_control")  # recorded by every run (gymnasium-robotics only by newer ones)
 
 
 def _simulator_line(studies: list[dict[str, Any]]) -> str:

@@ -55,8 +55,12 @@ def test_report_rows_name_the_encoder_its_weights_hash_and_license():
                          "mine": [run(100.0, {"encoder": "pvr", "weights_sha256": None})]}}
     text = report.table([report.task_rows(study)], "tiny")
     timm_label = "timm:resnet18 (random weights sha256 abababababab; license: apache-2.0)"
-    assert f"| dmc_reacher_easy | {timm_label} | 300.0 [300.0, 300.0] | 2 |" in text
-    assert "| dmc_reacher_easy | mine (pvr; weights unknown; license: unknown) | 100.0 | 1 |" in text
+    # against lfs_aug [500, 520]: -210 with Welch's interval, df = 1 (t 12.706), se = 10 (by hand)
+    assert f"| dmc_reacher_easy | - | {timm_label} | 300.0 [300.0, 300.0] | -210.0 [-337.1, -82.9] | 2 |" \
+        in text
+    assert "| dmc_reacher_easy | - | mine (pvr; weights unknown; license: unknown) | 100.0 | -410.0 | 1 |" \
+        in text
+    assert "Random weights: the encoder as initialised, never trained" in text
     assert report.policy_labels([study]) == {"timm:resnet18": timm_label,
                                              "mine": "mine (pvr; weights unknown; license: unknown)"}
     assert "| lfs_aug |" not in text.split("Other policies")[1]  # LfS stays in the main columns
