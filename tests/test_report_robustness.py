@@ -215,5 +215,5 @@ def test_a_robustness_study_stands_for_its_task_in_table2_with_its_clean_runs(tm
     assert "| 647.6 | 661.4 |" in finger  # the paper's finger spin row
     for other in ("lfs_jitter", "lfs_overlay"):
         mean = sum(clean[other]) / 3
-        row = f"| dmc_finger_spin | {other} | {mean:.1f} ["
+        row = f"| dmc_finger_spin | 6 ep, 84 px | {other} | {mean:.1f} ["
         assert any(line.startswith(row) for line in text.splitlines())

@@ -43,4 +43,6 @@ def test_a_study_of_lfs_and_a_timm_encoder_reports_the_encoder(tmp_path, monkeyp
                  "name=tiny"]) == 0
     text = (tmp_path / "report" / "tiny.md").read_text()
     label = f"timm:resnet18 (random weights sha256 {record['weights_sha256'][:12]}; license: apache-2.0)"
-    assert f"| dmc_reacher_easy | {label} |" in text
+    timm, aug = timm_run["top_k_mean"], lfs_run["top_k_mean"]  # one seed each: no interval
+    row = f" | {label} | {timm:.1f} | {timm - aug:.1f} | 1 |"
+    assert any(line.startswith("| dmc_reacher_easy | ") and line.endswith(row) for line in text.splitlines())
