@@ -68,12 +68,16 @@ def metric_scale(metric: str) -> float:
     return 100.0 if metric == "success" else 1.0  # success rates are shown in percent, as the paper
 
 
+def encoder_records(runs: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The pre-trained encoder records of a policy's runs (their provenance's `encoder`), where present."""
+    return [r["provenance"]["encoder"] for r in runs if (r.get("provenance") or {}).get("encoder")]
+
+
 def encoder_note(runs: list[dict[str, Any]], policy: str = "") -> str | None:
     """The pre-trained encoder of a policy's runs, from their provenance (the checkpoint's encoder.json):
     its name (unless the policy is named by it), its weights' sha256 (first 12 digits; random ones said
     so) and license, where known."""
-    record = next((r["provenance"]["encoder"] for r in runs if (r.get("provenance") or {}).get("encoder")),
-                  None)
+    record = next(iter(encoder_records(runs)), None)
     if not record:
         return None
     sha = record.get("weights_sha256")
@@ -140,8 +144,7 @@ def task_rows(study: dict[str, Any]) -> dict[str, Any]:
         if policy not in POLICIES:
             values = [r["top_k_mean"] * scale for r in runs]
             note = encoder_note(runs, policy)
-            encoders = [(r.get("provenance") or {}).get("encoder") or {} for r in runs]
-            random = any(e.get("random_weights") for e in encoders)
+            random = any(e.get("random_weights") for e in encoder_records(runs))
             row["others"][policy] = {"values": values, "interval": mean_interval(values) if values else None,
                                      "label": f"{policy} ({note})" if note else policy, "random": random}
     control, treated = (row["policies"][p]["values"] for p in POLICIES)
@@ -600,7 +603,7 @@ def _simulator_line(studies: list[dict[str, Any]]) -> str:
         found = set()
         for runs in study["results"].values():
             for run in runs:
-                versions = run.get("provenance", {}).get("versions", {})
+                versions = (run.get("provenance") or {}).get("versions") or {}
                 found.add(", ".join(f"{name} {versions[name]}" for name in SIMULATOR if versions.get(name)))
         per_row[label] = "; ".join(sorted(v or "unrecorded" for v in found)) or "unrecorded"
     if len(set(per_row.values())) == 1:
