@@ -17,6 +17,17 @@ from typing import Any
 METADATA_FILE = "meta/lfs_lerobot.json"
 
 
+def content_of(metadata: dict[str, Any]) -> dict[str, Any]:
+    """The metadata less what was timed while collecting (`seconds_per_episode`, each episode's
+    `seconds`): what a dataset's content fingerprint covers, since two collections of the same data
+    never take the same time."""
+    content = {k: v for k, v in metadata.items() if k != "seconds_per_episode"}
+    if isinstance(content.get("episodes"), list):
+        content["episodes"] = [{k: v for k, v in e.items() if k != "seconds"} if isinstance(e, dict) else e
+                               for e in content["episodes"]]
+    return content
+
+
 def read_metadata(root: str | Path) -> dict[str, Any] | None:
     """The dataset's `meta/lfs_lerobot.json`; None when the folder holds no dataset of ours."""
     path = Path(root) / METADATA_FILE

@@ -75,10 +75,23 @@ def _sha256(path: Path) -> str:
 
 
 def expected_fingerprint(root: Path) -> str:
-    """A dataset's content fingerprint: sha256 of 'relative path:sha256' lines of meta/, data/, videos/."""
+    """A dataset's content fingerprint: sha256 of 'relative path:sha256' lines of meta/, data/, videos/,
+    where a JSON file's sha256 is that of its sorted-keys compact dump, and meta/lfs_lerobot.json's
+    leaves out the collection's times (`seconds_per_episode`, each episode's `seconds`)."""
     import hashlib
+    import json
 
-    lines = "".join(f"{p.relative_to(root).as_posix()}:{_sha256(p)}\n"
+    def sha(path: Path) -> str:
+        if path.suffix != ".json":
+            return _sha256(path)
+        content = json.loads(path.read_text())
+        if path.name == "lfs_lerobot.json":
+            content.pop("seconds_per_episode", None)
+            for episode in content.get("episodes", []):
+                episode.pop("seconds", None)
+        return hashlib.sha256(json.dumps(content, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+
+    lines = "".join(f"{p.relative_to(root).as_posix()}:{sha(p)}\n"
                     for folder in ("meta", "data", "videos")
                     for p in sorted(q for q in (Path(root) / folder).rglob("*") if q.is_file()))
     return hashlib.sha256(lines.encode()).hexdigest()

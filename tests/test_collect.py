@@ -305,3 +305,48 @@ def test_kill_minus_nine_with_two_workers_then_resume_gives_exactly_n_episodes(t
 
     collect(reacher_plan(root, episodes=KILLED_EPISODES, workers=2, episode_length=KILLED_LENGTH))
     _assert_exactly_the_uninterrupted_dataset(root, uninterrupted)
+
+
+def _collect_in_a_process(root: Path, hash_seed: str) -> None:
+    code = ("import sys; from pathlib import Path; sys.path.insert(0, sys.argv[2]); "
+            "from support import reacher_plan; from lfs_lerobot.collect import collect; "
+            "collect(reacher_plan(Path(sys.argv[1])))")
+    subprocess.run([sys.executable, "-c", code, str(root), str(Path(__file__).parent)], check=True,
+                   env={**os.environ, "PYTHONHASHSEED": hash_seed}, timeout=300)
+
+
+def test_the_same_data_collected_twice_has_one_fingerprint(tmp_path):
+    """Two processes (other hash seeds, other timings) collect the same episodes: the data and videos
+    are the same bytes, stats.json the same content in another key order, lfs_lerobot.json other
+    times; the fingerprint is the same, and follows a change of what was collected."""
+    import json
+
+    from support import expected_fingerprint
+
+    from lfs_lerobot.fingerprint import dataset_fingerprint
+
+    first, second = tmp_path / "first", tmp_path / "second"
+    _collect_in_a_process(first, "1")
+    _collect_in_a_process(second, "2")
+    files = sorted(p.relative_to(first) for p in first.rglob("*") if p.is_file())
+    assert files == sorted(p.relative_to(second) for p in second.rglob("*") if p.is_file())
+    for rel in files:
+        if rel.parts[0] in ("data", "videos"):
+            assert (first / rel).read_bytes() == (second / rel).read_bytes(), rel
+    stats = [json.loads((root / "meta" / "stats.json").read_text()) for root in (first, second)]
+    assert stats[0] == stats[1] and list(stats[0]) != list(stats[1])
+    sidecar = [read_metadata(root) for root in (first, second)]
+    assert sidecar[0]["seconds_per_episode"] != sidecar[1]["seconds_per_episode"]
+
+    memo = tmp_path / "memo"
+    fingerprint = dataset_fingerprint(first, memo)
+    assert fingerprint == dataset_fingerprint(second, memo) == expected_fingerprint(first)
+
+    path = second / "meta" / "lfs_lerobot.json"
+    edited = read_metadata(second)
+    edited["episodes"][0]["seconds"] += 1.0
+    path.write_text(json.dumps(edited))
+    assert dataset_fingerprint(second, memo) == fingerprint  # a time is not content
+    edited["episodes"][0]["return"] += 1.0
+    path.write_text(json.dumps(edited))
+    assert dataset_fingerprint(second, memo) not in (fingerprint, expected_fingerprint(first))

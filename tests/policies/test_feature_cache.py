@@ -73,8 +73,13 @@ def test_any_key_change_is_a_miss(meta, tmp_path, tiny_reacher_dataset):
     copy = shutil.copytree(tiny_reacher_dataset, tmp_path / "copy")
     assert load_or_build(LeRobotDatasetMetadata(REPO, root=copy), CAMERA, tiny_encoder(), IDENTITY,
                          tmp_path).hit  # same content elsewhere: same fingerprint
-    stats = copy / "meta" / "stats.json"
-    stats.write_text(json.dumps(json.loads(stats.read_text())) + "\n")  # a re-recorded dataset differs here
+    stats_file = copy / "meta" / "stats.json"
+    stats = json.loads(stats_file.read_text())
+    stats_file.write_text(json.dumps(stats, indent=1))  # the same content written otherwise: the same key
+    assert load_or_build(LeRobotDatasetMetadata(REPO, root=copy), CAMERA, tiny_encoder(), IDENTITY,
+                         tmp_path).hit
+    stats["action"]["mean"][0] += 0.5  # other normalization statistics: another dataset
+    stats_file.write_text(json.dumps(stats))
     copy_meta = LeRobotDatasetMetadata(REPO, root=copy)
     changed = load_or_build(copy_meta, CAMERA, tiny_encoder(), IDENTITY, tmp_path)
     assert not changed.hit and changed.path not in folders
@@ -181,7 +186,9 @@ def test_the_key_follows_the_content_so_a_same_size_edit_of_data_or_video_is_a_m
     memo = json.loads(next((cache_dir / ".fingerprints").iterdir()).read_text())  # hashed once, stored
     for rel, (size, _, _, sha) in memo.items():
         content = (copy / rel).read_bytes()
-        assert (size, sha) == (len(content), hashlib.sha256(content).hexdigest())
+        assert size == len(content)
+        if not rel.endswith(".json"):  # JSON is hashed in its canonical form (tests/test_collect.py)
+            assert sha == hashlib.sha256(content).hexdigest()
     video = copy / "videos" / "observation.images.fixed" / "chunk-000" / "file-000.mp4"
     data = copy / "data" / "chunk-000" / "file-000.parquet"
     assert {p.relative_to(copy).as_posix() for p in (video, data)} <= set(memo)
