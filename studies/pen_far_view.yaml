@@ -11,7 +11,15 @@ description: "Pen, far view: lfs vs lfs_aug on Adroit pen's vil_camera, 100 DAPG
 # about 6.7 points (binomial noise of 6 evaluations, measured on table2_pen's records). The view is
 # named a cause if the far view's lfs_aug - lfs is above +13.4 (two SDs above 0), and then seeds 2-3
 # follow; below -13.4 it is ruled out; in between it is undecided at one seed.
-scale: "84 px, far view (vil_camera), 100 demos, 30 epochs (evaluated every 5, 25 episodes, top-3 mean), 1 seed"
+# Seed 1 (commits 1b94870, 7bcd446): lfs 29.3%, lfs_aug 20.0%, -9.3: undecided. Those runs were made
+# under MuJoCo 4.2.0 on a dataset collected under it, before the physics was pinned (docs/protocol.md,
+# "Reproducing a record"), so they are not comparable with table2_pen's near view seed by seed.
+# Second reading, registered after seed 1 and before these runs: all three seeds again under the pinned
+# physics, on the dataset table2_pen's cache holds. The view explains the reversal if the far view's
+# lfs_aug - lfs is above 0 with a 95% Welch interval above 0; it is ruled out as the explanation if
+# that interval lies below 0 (lfs wins in both views); otherwise undecided at 3 seeds, and the far
+# minus near difference of the two gaps is reported beside it.
+scale: "84 px, far view (vil_camera), 100 demos, 30 epochs (evaluated every 5, 25 episodes, top-3 mean), 3 seeds"
 dataset: adroit_pen
 collect:
   episodes: 100
@@ -23,4 +31,4 @@ train:
   eval_every_epochs: 5
   eval_episodes: 25
 policies: [lfs, lfs_aug]
-seeds: [1]
+seeds: [1, 2, 3]
