@@ -51,6 +51,17 @@ if [ ! -x "$VENV/bin/python" ] || ! python_ok "$VENV/bin/python"; then
   rm -rf "$VENV"
   "$PY" -m venv "$VENV"
 fi
-"$VENV/bin/python" -m pip install -q --upgrade pip
-"$VENV/bin/python" -m pip install -q -e ".[dev]"
+# uv installs the project: from its cache it links the wheels' files instead of unpacking them (torch and
+# its CUDA libraries are gigabytes): a set-up with a warm cache takes less than half of pip's time
+# (docs/cli.md); it compiles the bytecode as pip does. It reads no pip.conf: an index of
+# your own goes in UV_INDEX_URL / UV_EXTRA_INDEX_URL, or LFS_INSTALLER=pip uses pip as before.
+if [ "${LFS_INSTALLER:-uv}" = uv ] && "$VENV/bin/python" -m pip install -q "uv>=0.5,<1"; then
+  if ! "$VENV/bin/uv" pip install -q --compile-bytecode --python "$VENV/bin/python" -e ".[dev]"; then
+    echo "warning: uv could not install the project; trying pip (LFS_INSTALLER=pip skips uv)" >&2
+    "$VENV/bin/python" -m pip install -q -e ".[dev]"
+  fi
+else
+  "$VENV/bin/python" -m pip install -q --upgrade pip
+  "$VENV/bin/python" -m pip install -q -e ".[dev]"
+fi
 echo "Environment ready: $VENV ($("$VENV/bin/python" --version))"
