@@ -38,6 +38,15 @@ lfs_test_netguard.install()
 
 from support import TINY_ENV, reacher_plan  # noqa: E402
 
+# LeRobot's scripts started by the tests in this process are forked from a server that imported them
+# once (lfs_lerobot/script_server.py): the suite starts them about a hundred times, 8-9 s of import
+# each. Commands a test starts as processes of their own (the kill and Ctrl-C tests) use subprocesses,
+# as `lerobot` does by default; tests/test_script_server.py checks that the two give the same results.
+if os.environ.get("LFS_TEST_SCRIPT_SERVER", "1") == "1":
+    from lfs_lerobot.lerobot_scripts import use_script_server  # noqa: E402
+
+    use_script_server(also_per_run=("PYTEST_CURRENT_TEST",))
+
 from lfs_lerobot.collect import collect  # noqa: E402
 
 

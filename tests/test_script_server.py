@@ -1,0 +1,71 @@
+"""LeRobot's scripts forked from the script server (lfs_lerobot/script_server.py, what the suite's
+in-process runs use) against the same scripts as plain subprocesses (what `lerobot` does by default)."""
+
+import json
+
+import pytest
+
+from lfs_lerobot import lerobot_scripts
+from lfs_lerobot.cli import main
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture
+def server_mode():
+    """Switch this process between the two paths; the suite's own setting is restored after."""
+    wanted, per_run = lerobot_scripts._server_wanted, lerobot_scripts._also_per_run
+    yield lambda on: lerobot_scripts.use_script_server(on, per_run)
+    lerobot_scripts.use_script_server(wanted, per_run)
+
+
+def losses(run_dir):
+    return [json.loads(line) for line in (run_dir / "train_loss.jsonl").read_text().splitlines()]
+
+
+def test_a_run_through_the_server_trains_exactly_as_a_subprocess(tmp_path, tiny_reacher_dataset, server_mode):
+    """Same settings and seed: the same loss at every step (the plugin's per-run hook, LFS_TRAIN_LOSS, set
+    in the forked child) and the same weights, through either path."""
+    from safetensors.torch import load_file
+
+    runs = {}
+    for on in (False, True, True):  # the second server run is forked from a warm server
+        server_mode(on)
+        run_dir = tmp_path / f"run{len(runs)}"
+        code = main(["train", "policy=lfs_aug", "dataset=dmc_reacher_easy", f"root={tiny_reacher_dataset}",
+                     "steps=3", "batch_size=4", "num_workers=0", f"output_dir={run_dir}", "protocol=final",
+                     "eval_episodes=1", "device=cpu", "seed=7"])
+        assert code == 0
+        runs[run_dir] = load_file(run_dir / "checkpoints" / "last" / "pretrained_model" / "model.safetensors")
+    (plain, plain_weights), *served = runs.items()
+    assert [s["step"] for s in losses(plain)] == [1, 2, 3]
+    for run_dir, weights in served:
+        assert losses(run_dir) == losses(plain)
+        assert weights.keys() == plain_weights.keys()
+        assert all((weights[k] == plain_weights[k]).all() for k in weights)
+
+
+def test_exit_code_and_streams_are_the_scripts(capfd, server_mode):
+    """A bad flag: lerobot-train's argparse error (exit 2) on the caller's stderr; --help on its stdout."""
+    server_mode(True)
+    assert lerobot_scripts.run_script("lerobot-train", ["--no_such_flag=1"]) == 2
+    assert "unrecognized arguments: --no_such_flag=1" in capfd.readouterr().err
+    assert lerobot_scripts.run_script("lerobot-train", ["--help"]) == 0
+    assert "usage:" in capfd.readouterr().out
+
+
+def test_another_environment_gets_another_server(tmp_path, monkeypatch, server_mode):
+    """What the server's imports may have read is its environment: a run asking for another gets a
+    server started with it, and the old one ends; a per-run variable (LFS_TRAIN_LOSS, which the first
+    test shows reaching the run) starts none."""
+    server_mode(True)
+    assert lerobot_scripts.run_script("lerobot-train", ["--help"]) == 0
+    first = lerobot_scripts._server
+    per_run = {"LFS_TRAIN_LOSS": str(tmp_path / "x")}
+    assert lerobot_scripts.run_script("lerobot-train", ["--help"], per_run) == 0
+    assert lerobot_scripts._server is first
+    monkeypatch.setenv("LFS_SCRIPT_SERVER_TEST_MARK", "b")
+    assert lerobot_scripts.run_script("lerobot-train", ["--help"]) == 0
+    second = lerobot_scripts._server
+    assert second is not first and first.process.wait(timeout=30) == 0  # it returned when its stdin closed
+    assert second.process.poll() is None and second.key["LFS_SCRIPT_SERVER_TEST_MARK"] == "b"
