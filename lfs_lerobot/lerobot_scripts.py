@@ -34,12 +34,12 @@ def run_script(name: str, args: list[str], env: dict[str, str] | None = None) ->
     shown = " ".join(f"{k}={shlex.quote(v)}" for k, v in (env or {}).items())
     print(f"Equivalent LeRobot command:\n  {(shown + ' ') if shown else ''}{shlex.join([name, *args])}\n",
           flush=True)
-    path = script_path(name)
+    path, full_env = script_path(name), {**os.environ, **(env or {})}
     if _server_wanted or os.environ.get("LFS_SCRIPT_SERVER") == "1":
-        server = _server_for({**os.environ, **(env or {})})
+        server = _server_for(full_env)
         if server is not None:
-            return server.run(name, path, args, {**os.environ, **(env or {})})
-    process = subprocess.Popen([path, *args], env={**os.environ, **env} if env else None)
+            return server.run(name, path, args, full_env)
+    process = subprocess.Popen([path, *args], env=full_env)
     try:
         return process.wait()
     except KeyboardInterrupt:

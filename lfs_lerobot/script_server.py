@@ -64,7 +64,7 @@ def _apply_malloc_tunables(env: dict[str, str]) -> None:
             libc.mallopt(option, min(int(env[key]), 2**31 - 1))
 
 
-def _child(request: dict, fds: list[int], closing: list) -> None:
+def _child(function, request: dict, fds: list[int], closing: list) -> None:
     """Runs in the forked child: become the script's process, run it, exit with its code."""
     code = 1
     try:
@@ -83,7 +83,6 @@ def _child(request: dict, fds: list[int], closing: list) -> None:
         if "numpy" in sys.modules:  # a fresh process draws numpy's global seed from the OS: so does this one
             sys.modules["numpy"].random.seed()
         sys.argv = [request["argv0"], *request["args"]]
-        function = entry_point(request["name"])
         try:
             result = function()
             code = result if isinstance(result, int) else 0
@@ -146,7 +145,7 @@ def _start(listener: socket.socket, running: dict) -> None:
     try:
         message, fds, _, _ = socket.recv_fds(conn, MAX_MESSAGE, 3)
         request = json.loads(message)
-        entry_point(request["name"])  # imported here, once: what every later fork inherits
+        function = entry_point(request["name"])  # imported here, once: what every later fork inherits
     except Exception as error:  # noqa: BLE001  (any failure is the client's to report)
         conn.send(json.dumps({"error": f"{type(error).__name__}: {error}"}).encode())
         conn.close()
@@ -155,7 +154,7 @@ def _start(listener: socket.socket, running: dict) -> None:
     sys.stdout.flush()
     pid = os.fork()
     if pid == 0:
-        _child(request, fds, [listener, conn, *running, *(c for _, c in running.values())])
+        _child(function, request, fds, [listener, conn, *running, *(c for _, c in running.values())])
     for fd in fds:
         os.close(fd)
     conn.send(json.dumps({"pid": pid}).encode())
