@@ -40,7 +40,7 @@ class CollectionPlan:
     keep_only_successful: bool = False
     action_noise: float = 0.0  # DART: std of Gaussian noise on executed actions; labels stay clean
     root: Path = field(default_factory=Path)
-    workers: int = 1
+    workers: int | None = 1  # None: `collect_workers` chooses (one per core, or in-process for small jobs)
     repo_id: str = ""  # the LeRobotDataset's id (default local/<preset>); names it, not part of the data
 
     def settings(self) -> dict[str, Any]:
@@ -108,6 +108,12 @@ class _Worker:
         cls.plan = plan
         cls.env = make_env(make_env_config(plan.env))
         cls.oracle = make_oracle(plan.oracle)
+
+    @classmethod
+    def close(cls) -> None:
+        if cls.env is not None:
+            cls.env.close()
+        cls.env = cls.oracle = None
 
     @classmethod
     def run_slot(cls, slot: int) -> dict[str, Any]:
@@ -313,11 +319,15 @@ def collection_plan(plan: CollectionPlan) -> list[str]:
 
     env = plan.env
     left = plan.episodes - len(_staged_slots(plan.root))
-    workers = max(1, min(plan.workers, left))
+    workers = _workers(plan, left)
     length, cameras, side = int(env["episode_length"]), len(env["cameras"]), int(env["image_size"])
     quality = str(env.get("render_quality", "default"))
+    chosen = ""
+    if plan.workers is None:
+        chosen = " (one per core)" if workers > 1 or left < 2 else \
+            " (in this process: the rollouts are shorter than starting workers would save)"
     lines = [f"plan: {left} of {plan.episodes} episodes to collect x {length} steps, {cameras} camera(s) at "
-             f"{side} px ({quality} rendering), {workers} worker(s)"]
+             f"{side} px ({quality} rendering), {workers} worker(s){chosen}"]
     run = estimate.collect_estimate(left, length, cameras, str(env["task"]), side, quality, workers)
     if plan.keep_only_successful:
         run.notes.append("plus the seeds tried again where the oracle fails (keep_only_successful)")
@@ -352,14 +362,30 @@ def _collect_missing(plan: CollectionPlan) -> list[dict[str, Any]]:
     return [known[s] for s in range(plan.episodes)]
 
 
+def _workers(plan: CollectionPlan, left: int) -> int:
+    """The worker processes for `left` episodes: the plan's, at most one per episode; with none given,
+    one per core unless the rollouts take less time than the workers' start-up saves."""
+    if plan.workers is not None:
+        return max(1, min(plan.workers, left))
+    from lfs_lerobot import estimate
+
+    env = plan.env
+    return estimate.collect_workers(os.cpu_count() or 1, left, int(env["episode_length"]),
+                                    len(env["cameras"]), str(env["task"]), int(env["image_size"]),
+                                    str(env.get("render_quality", "default")))
+
+
 def _run_slots(plan: CollectionPlan, slots: list[int]):
     if not slots:
         return
-    workers = max(1, min(plan.workers, len(slots)))
+    workers = _workers(plan, len(slots))
     if workers == 1:
         _Worker.init(plan)
-        for slot in slots:
-            yield _Worker.run_slot(slot)
+        try:
+            for slot in slots:
+                yield _Worker.run_slot(slot)
+        finally:  # in this process: the simulator goes now, not when the process ends
+            _Worker.close()
         return
     # spawn: each worker builds its own simulator and EGL context.
     context = multiprocessing.get_context("spawn")

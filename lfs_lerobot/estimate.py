@@ -70,6 +70,14 @@ class CpuRates:
     # phase on this machine (adroit_pen, 2 cameras x 100 frames an episode: 1.74 s/episode at 256 px,
     # 1.0 s/episode at 84 px).
     write_s_per_frame: dict[int, float] = field(default_factory=lambda: {84: 0.005, 256: 0.0087})
+    # Starting the collection's worker processes: each spawned worker imports torch, LeRobot's configs
+    # and this package before it builds its simulator. bench/worker_start.py, idle (medians of 2): the
+    # same 2 tiny episodes took 9.7 s with 2 workers, 2.0 s in the calling process.
+    worker_start_s: float = 7.7
+    # Starting an evaluation's parallel envs (LeRobot's AsyncVectorEnv: forkserver workers, the server
+    # importing the main module first): bench/worker_start.py, idle (medians of 2): 12 steps of the same
+    # env took 9.5 s with 2 envs, 0.5 s with 1.
+    env_start_s: float = 9.1
     # Per run: lerobot-train's start-up and the evaluator's (two 6-step runs of a 2-episode 32 px dataset
     # through `lerobot study` here, on a loaded machine: 25 and 37 s in all).
     start_s: float = 30.0
@@ -186,7 +194,38 @@ def collect_estimate(episodes: int, episode_length: int, cameras: int, task: str
                        f"{per_s:.0f} frames/s ({task}, {side} px, {quality} rendering, {processes} "
                        "process(es))",
            "writing": f"{frames} frames x {1000 * write:.1f} ms"}
+    if processes > 1:
+        parts["start"] = rates.worker_start_s
+        how["start"] = f"the {processes} worker processes' start-up (imports, simulator)"
     return Estimate(parts, how, [note] if note else [])
+
+
+def collect_workers(cores: int, episodes: int, episode_length: int, cameras: int, task: str, side: int,
+                    quality: str, rates: CpuRates = CPU) -> int:
+    """The collection's default worker count: one per core (at most one per episode), or 1 (the
+    rollouts in the calling process) when that is estimated faster: a small job's rollouts take less
+    time than the workers' start-up saves."""
+    parallel = max(1, min(cores, episodes))
+    if parallel == 1:
+        return 1
+    one, many = (collect_estimate(episodes, episode_length, cameras, task, side, quality, w, rates).total_s
+                 for w in (1, parallel))
+    return parallel if many < one else 1
+
+
+def eval_envs(cores: int, episodes: int, episode_length: int, cameras: int, task: str, side: int,
+              quality: str, evaluations: int = 1, rates: CpuRates = CPU) -> int:
+    """An evaluation's default parallel envs: one per core (at most one per episode), or 1 (stepped in
+    the evaluating process) when the frames of its `evaluations` (the envs serve them all, started once)
+    render in less time than starting the env workers saves."""
+    parallel = max(1, min(cores, episodes))
+    if parallel == 1:
+        return 1
+    fps, _ = render_rate(task, side, quality, rates)
+    one = evaluations * episodes * episode_length * cameras / fps
+    processes = min(parallel, rates.cores)
+    many = rates.env_start_s + one / (processes * rates.collect_speedup_per_core)
+    return parallel if many < one else 1
 
 
 def duration(seconds: float) -> str:

@@ -26,9 +26,17 @@ from lerobot.policies.factory import make_policy, make_pre_post_processors
 from lerobot.scripts.lerobot_eval import eval_policy
 
 
-def parallel_envs(episodes: int) -> int:
-    """Envs stepped in parallel worker processes: one per core, at most one per episode."""
-    return max(1, min(episodes, os.cpu_count() or 1))
+def parallel_envs(episodes: int, env: dict[str, Any] | None = None, evaluations: int = 1) -> int:
+    """Envs stepped in parallel worker processes: one per core, at most one per episode; given the env's
+    settings, 1 when the episodes of `evaluations` evaluations render in less time than starting the
+    workers saves (lfs_lerobot/estimate.py)."""
+    if env is None or not {"episode_length", "task", "image_size"} <= env.keys():
+        return max(1, min(episodes, os.cpu_count() or 1))
+    from lfs_lerobot import estimate
+
+    return estimate.eval_envs(os.cpu_count() or 1, episodes, int(env["episode_length"]),
+                              max(1, len(env.get("cameras") or [None])), str(env["task"]),
+                              int(env["image_size"]), str(env.get("render_quality", "default")), evaluations)
 
 
 def policy_threads(envs: int) -> int:
@@ -61,16 +69,17 @@ class Evaluator:
     """Evaluates saved policies on `episodes` episodes seeded `seed`, `seed + 1`, ...
 
     `env`: the env settings a dataset recorded (`type` included); `batch_size`: envs stepped in
-    parallel (asynchronous worker processes when > 1), default `parallel_envs(episodes)`;
+    parallel (asynchronous worker processes when > 1), default `parallel_envs(episodes, env,
+    evaluations)`, where `evaluations` is how many policies it will evaluate;
     `torch_threads`: the policy's intra-op threads during an evaluation, default
     `policy_threads(batch_size)`.
     """
 
     def __init__(self, env: dict[str, Any], episodes: int, seed: int, batch_size: int | None = None,
-                 device: str | None = None, torch_threads: int | None = None):
+                 device: str | None = None, torch_threads: int | None = None, evaluations: int = 1):
         self.env_cfg = draccus.decode(EnvConfig, dict(env))
         self.episodes, self.seed, self.device = episodes, seed, device
-        self.batch_size = batch_size or parallel_envs(episodes)
+        self.batch_size = batch_size or parallel_envs(episodes, env, evaluations)
         self.torch_threads = torch_threads or policy_threads(self.batch_size)
         self.envs = make_env(self.env_cfg, n_envs=self.batch_size, use_async_envs=self.batch_size > 1)
         (tasks,) = self.envs.values()  # our envs are one suite of one task

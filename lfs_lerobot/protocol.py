@@ -120,15 +120,16 @@ def lerobot_train_flags(plan: Schedule) -> list[str]:
     return [f"--steps={plan.steps}", "--env_eval_freq=0", f"--save_freq={plan.save_every}"]
 
 
-def eval_flags(episodes: int, batch_size: int | None = None) -> list[str]:
-    """Episodes per evaluation and parallel envs (default: one per core, at most one per episode)."""
-    return [f"--eval.n_episodes={episodes}", f"--eval.batch_size={batch_size or parallel_envs(episodes)}"]
+def eval_flags(episodes: int, batch_size: int | None = None, env: dict[str, Any] | None = None) -> list[str]:
+    """Episodes per evaluation and parallel envs (default: `parallel_envs`, for `env`'s settings)."""
+    return [f"--eval.n_episodes={episodes}",
+            f"--eval.batch_size={batch_size or parallel_envs(episodes, env)}"]
 
 
-def lerobot_eval_flags(episodes: int, batch_size: int | None = None,
-                       seed: int = FIRST_EVAL_SEED) -> list[str]:
+def lerobot_eval_flags(episodes: int, batch_size: int | None = None, seed: int = FIRST_EVAL_SEED,
+                       env: dict[str, Any] | None = None) -> list[str]:
     """`lerobot-eval`'s episodes, parallel envs and the fixed seeds (episode i: `seed` + i)."""
-    return [*eval_flags(episodes, batch_size), f"--seed={seed}"]
+    return [*eval_flags(episodes, batch_size, env), f"--seed={seed}"]
 
 
 # ----------------------------------------------------------------------------- evaluation
@@ -140,6 +141,10 @@ def checkpoints(run_dir: Path) -> list[Path]:
     return [p / "pretrained_model" for p in sorted(found, key=lambda p: int(p.name))]
 
 
+def _eval_info(run_dir: Path, folder: str, model: Path) -> Path:
+    return run_dir / folder / f"step_{int(model.parent.name):06d}" / "eval_info.json"
+
+
 def evaluate_checkpoints(run_dir: Path, env: dict[str, Any], episodes: int, seed: int, steps_per_epoch: float,
                          device: str | None = None, steps: set[int] | None = None,
                          folder: str = "protocol") -> list[dict[str, Any]]:
@@ -149,17 +154,20 @@ def evaluate_checkpoints(run_dir: Path, env: dict[str, Any], episodes: int, seed
     evaluator: Evaluator | None = None  # made at the first checkpoint not yet evaluated
     losses = train_loss.read(run_dir)
     previous = 0
+    chosen = [m for m in checkpoints(run_dir) if steps is None or int(m.parent.name) in steps]
+    pending = sum(not _eval_info(run_dir, folder, m).is_file() for m in chosen)  # one set of envs serves all
     try:
         for model in checkpoints(run_dir):
             step = int(model.parent.name)
             since, previous = previous, step
-            if steps is not None and step not in steps:
+            if model not in chosen:
                 continue
-            out = run_dir / folder / f"step_{step:06d}"
+            out = _eval_info(run_dir, folder, model).parent
             earlier = (out / "eval_info.json").is_file()  # a re-run after an interruption skips finished ones
             if not earlier:
                 # the policy's camera(s) only: the other cameras' frames would be rendered and dropped
-                evaluator = evaluator or Evaluator(env_for_policy(env, model), episodes, seed, device=device)
+                evaluator = evaluator or Evaluator(env_for_policy(env, model), episodes, seed, device=device,
+                                                   evaluations=pending)
                 evaluator.evaluate(model, out)
             result = {**_result(out / "eval_info.json", step, steps_per_epoch),
                       "checkpoint_sha256": checkpoint_sha256(model)}

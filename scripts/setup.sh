@@ -52,11 +52,27 @@ if [ ! -x "$VENV/bin/python" ] || ! python_ok "$VENV/bin/python"; then
   "$PY" -m venv "$VENV"
 fi
 # uv installs the project: from its cache it links the wheels' files instead of unpacking them (torch and
-# its CUDA libraries are gigabytes): a set-up with a warm cache takes less than half of pip's time
-# (docs/cli.md); it compiles the bytecode as pip does. It reads no pip.conf: an index of
-# your own goes in UV_INDEX_URL / UV_EXTRA_INDEX_URL, or LFS_INSTALLER=pip uses pip as before.
+# its CUDA libraries are gigabytes): a set-up with a warm cache takes a fraction of pip's time
+# (docs/cli.md). It reads no pip.conf: an index of your own goes in UV_INDEX_URL / UV_EXTRA_INDEX_URL,
+# or LFS_INSTALLER=pip uses pip as before.
 if [ "${LFS_INSTALLER:-uv}" = uv ] && "$VENV/bin/python" -m pip install -q "uv>=0.5,<1"; then
-  if ! "$VENV/bin/uv" pip install -q --compile-bytecode --python "$VENV/bin/python" -e ".[dev]"; then
+  if "$VENV/bin/uv" pip install -q --python "$VENV/bin/python" -e ".[dev]"; then
+    # Bytecode for the modules the project's commands and tests import, written by importing them
+    # (two processes, one per group), instead of compiling all 20k modules of the install: with
+    # PYTHONDONTWRITEBYTECODE set, nothing else would write it, and every lerobot-train would start
+    # twice as slowly.
+    warm() {
+      env -u PYTHONDONTWRITEBYTECODE MUJOCO_GL="${MUJOCO_GL:-egl}" "$VENV/bin/python" -c \
+        'import importlib, sys; [importlib.import_module(name) for name in sys.argv[1:]]' "$@" \
+        2> >(grep -v "reward functions were updated in v1.2.1" >&2)  # gymnasium-robotics' notice at import
+    }
+    warm lerobot.scripts.lerobot_train lerobot.scripts.lerobot_eval lerobot.scripts.lerobot_record \
+      lerobot.scripts.lerobot_dataset_viz transformers.models.auto.modeling_auto & first=$!
+    warm lerobot_policy_lfs lfs_lerobot.cli.study dm_control.suite gymnasium_robotics mujoco rerun timm \
+      accelerate submitit scipy.stats matplotlib.pyplot pytest xdist hypothesis & second=$!
+    wait "$first"
+    wait "$second"
+  else
     echo "warning: uv could not install the project; trying pip (LFS_INSTALLER=pip skips uv)" >&2
     "$VENV/bin/python" -m pip install -q -e ".[dev]"
   fi

@@ -50,6 +50,14 @@ if os.environ.get("LFS_TEST_SCRIPT_SERVER", "1") == "1":
 from lfs_lerobot.collect import collect  # noqa: E402
 
 
+def pytest_collection_modifyitems(config, items):
+    """Files with slow tests first, each file's tests in their order: pytest-xdist hands out whole files
+    (`--dist loadfile`) in this order, so the many quick files come last and keep both workers busy to
+    the end, instead of a long file starting last on one worker while the other idles."""
+    slow = {item.path for item in items if item.get_closest_marker("slow")}
+    items.sort(key=lambda item: item.path not in slow)  # stable: the order within each group is kept
+
+
 @pytest.fixture(scope="session")
 def tiny_reacher_dataset(tmp_path_factory) -> Path:
     """2 episodes x 12 frames of 32x32 reacher, collected once per test session."""

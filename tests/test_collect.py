@@ -275,6 +275,23 @@ def _assert_exactly_the_uninterrupted_dataset(root: Path, reference: Path) -> No
     np.testing.assert_array_equal(_decoded_frames(root), _decoded_frames(reference))  # frames intact
 
 
+def test_a_small_collection_by_default_runs_in_this_process(tmp_path, monkeypatch, capsys):
+    import multiprocessing
+
+    from lfs_lerobot.cli import main
+
+    def no_pool(method=None):
+        raise AssertionError(f"a worker pool ({method}) was started for 2 episodes of 12 steps")
+
+    monkeypatch.setattr(multiprocessing, "get_context", no_pool)
+    root = tmp_path / "reacher"
+    assert main(["collect", "dataset=dmc_reacher_easy", "episodes=2", "image_size=32", "episode_length=12",
+                 "render_quality=fast", f"root={root}"]) == 0
+    assert "2 of 2 episodes to collect x 12 steps, 1 camera(s) at 32 px (fast rendering), 1 worker(s) (in " \
+           "this process" in capsys.readouterr().out
+    assert [e["seed"] for e in read_metadata(root)["episodes"]] == [0, 1]
+
+
 @pytest.mark.slow
 def test_kill_minus_nine_during_the_dataset_build_then_resume_gives_exactly_n_intact_episodes(
     tmp_path, uninterrupted

@@ -51,3 +51,13 @@ def test_parallel_envs_give_each_seed_its_sequential_result(saved_policy, tmp_pa
     written = json.loads((tmp_path / "b2-0" / "eval_info.json").read_text())
     assert written["overall"]["n_episodes"] == 4
     assert written["overall"]["avg_sum_reward"] == pytest.approx(sum(per_seed[2, None, 0].values()) / 4)
+
+
+def test_a_small_evaluation_steps_its_one_env_in_this_process(saved_policy, tmp_path):
+    import gymnasium as gym
+
+    # 4 episodes of 15 steps render in a fraction of a second: starting 2 env workers would cost seconds
+    with Evaluator(ENV, episodes=4, seed=1000, device="cpu") as evaluator:
+        assert evaluator.batch_size == 1 and isinstance(evaluator.vec_env, gym.vector.SyncVectorEnv)
+        info = evaluator.evaluate(saved_policy, tmp_path)
+    assert [e["seed"] for e in info["per_episode"]] == [1000, 1001, 1002, 1003]

@@ -54,18 +54,27 @@ def test_exit_code_and_streams_are_the_scripts(capfd, server_mode):
     assert "usage:" in capfd.readouterr().out
 
 
-def test_another_environment_gets_another_server(tmp_path, monkeypatch, server_mode):
+def test_another_environment_gets_another_server(tmp_path, monkeypatch, server_mode, capfd):
     """What the server's imports may have read is its environment: a run asking for another gets a
     server started with it, and the old one ends; a per-run variable (LFS_TRAIN_LOSS, which the first
-    test shows reaching the run) starts none."""
+    test shows reaching the run) starts none. The script is a light one (tqdm's, a console script
+    like LeRobot's), so the servers start in a second; the suite's own warm server is set aside for
+    the test and comes back after it."""
     server_mode(True)
-    assert lerobot_scripts.run_script("lerobot-train", ["--help"]) == 0
+    monkeypatch.setattr(lerobot_scripts, "_server", None)
+    assert lerobot_scripts.run_script("tqdm", ["--version"]) == 0
     first = lerobot_scripts._server
     per_run = {"LFS_TRAIN_LOSS": str(tmp_path / "x")}
-    assert lerobot_scripts.run_script("lerobot-train", ["--help"], per_run) == 0
+    assert lerobot_scripts.run_script("tqdm", ["--version"], per_run) == 0
     assert lerobot_scripts._server is first
     monkeypatch.setenv("LFS_SCRIPT_SERVER_TEST_MARK", "b")
-    assert lerobot_scripts.run_script("lerobot-train", ["--help"]) == 0
+    assert lerobot_scripts.run_script("tqdm", ["--version"]) == 0
     second = lerobot_scripts._server
     assert second is not first and first.process.wait(timeout=30) == 0  # it returned when its stdin closed
     assert second.process.poll() is None and second.key["LFS_SCRIPT_SERVER_TEST_MARK"] == "b"
+    from tqdm import __version__
+
+    printed = capfd.readouterr().out.splitlines()
+    assert printed.count(__version__) == 3  # each run wrote to this process's stdout
+    second.close()
+    assert second.process.returncode == 0

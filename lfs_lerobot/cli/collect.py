@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 from lfs_lerobot import hub
@@ -18,7 +17,7 @@ COMMAND = Command(
     keys={
         "dataset": "dataset preset",
         "episodes": "number of episodes (default: the preset's)",
-        "workers": "parallel worker processes (default: all cores)",
+        "workers": "parallel worker processes (default: one per core, or 1 for a job too small to gain)",
         "root": "dataset folder (default: $HF_LEROBOT_HOME/lfs/<preset>[-overrides])",
         "seed": "seed of episode 0; episode i uses seed + i (default: the preset's)",
         "image_size": "square frame side in pixels (default: the preset's)",
@@ -76,7 +75,7 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
                                      options.get("keep_only_successful", False)),
         action_noise=as_float(values, "action_noise", options.get("action_noise", 0.0)),
         root=Path(values["root"]) if "root" in values else default_root(name, values),
-        workers=as_int(values, "workers", os.cpu_count() or 1),
+        workers=as_int(values, "workers"),  # None: one per core, or 1 for a small job (collect_workers)
         repo_id=repo_id,
     )
     root = collect(plan)

@@ -192,8 +192,9 @@ def lerobot_eval_args(values: dict[str, str]) -> list[str]:
                           f"renders {', '.join(rendered) or 'no camera'}: evaluate it on the dataset it was "
                           "trained on (leave dataset= out), or on one recorded with those cameras.")
     args = [f"--policy.path={model_dir}"]
-    args += [f"--env.{k}={flag_value(v)}" for k, v in env_for_policy(env, model_dir).items() if v is not None]
-    args += lerobot_eval_flags(episodes, batch_size, as_int(values, "seed", FIRST_EVAL_SEED))
+    rendered_env = env_for_policy(env, model_dir)
+    args += [f"--env.{k}={flag_value(v)}" for k, v in rendered_env.items() if v is not None]
+    args += lerobot_eval_flags(episodes, batch_size, as_int(values, "seed", FIRST_EVAL_SEED), rendered_env)
     args.append(f"--output_dir={output_dir}")
     if "device" in values:
         args.append(f"--policy.device={values['device']}")

@@ -342,7 +342,9 @@ class TrainPlan:
                  if k != "type" and not s.is_default]
         args += [*self.push_flags(), f"--dataset.repo_id={self.dataset.repo_id}",
                  f"--dataset.root={self.dataset.root}"]
-        args += self.env_flags() + (protocol.eval_flags(self.protocol.eval_episodes) if self.has_env else [])
+        env = self.dataset.metadata["env"] or {}
+        args += self.env_flags()
+        args += protocol.eval_flags(self.protocol.eval_episodes, env=env) if self.has_env else []
         args += [f"--{k}={flag_value(s.value)}" for k, s in self.settings.training.items() if k != "seed"]
         # Both protocols evaluate the saved checkpoints afterwards with LeRobot's evaluation loop.
         args += protocol.lerobot_train_flags(self.schedule)
@@ -354,7 +356,8 @@ class TrainPlan:
 
     def lerobot_eval_args(self) -> list[str]:
         """The fixed evaluation seeds at every evaluation point."""
-        args = self.env_flags() + protocol.lerobot_eval_flags(self.protocol.eval_episodes)
+        args = self.env_flags() + protocol.lerobot_eval_flags(self.protocol.eval_episodes,
+                                                              env=self.dataset.metadata["env"] or {})
         return args + ([f"--policy.device={self.values['device']}"] if "device" in self.values else [])
 
 

@@ -168,3 +168,5 @@ class DmcEnv(gym.Env):
 
     def close(self) -> None:
         self._env.close()
+        # its rendering contexts, now: left to the interpreter's exit, they are freed after EGL's display
+        self._env.physics.free()
