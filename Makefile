@@ -1,5 +1,9 @@
 # `make demo`: set up and run the main job; `make test`: set up and run the tests.
 .PHONY: setup demo test test-fast lint bench
+# The venv's bytecode is a cache of its own: Python writes it at a module's first import (set-up writes
+# most of it), also where the shell sets PYTHONDONTWRITEBYTECODE; without it every process that imports
+# LeRobot compiles it again.
+unexport PYTHONDONTWRITEBYTECODE
 
 setup: .venv/.setup-done
 

@@ -102,22 +102,29 @@ def server_key(env: dict[str, str]) -> dict[str, str]:
     return {k: v for k, v in env.items() if k not in PER_RUN and k not in _also_per_run}
 
 
-_server: ScriptServer | None = None
+# The servers this process started, the most recently used last. Three are kept (about 0.7 GB each):
+# the usual environment's and two others', so that a test (or script) that switches to other
+# environments and back does not start the usual one again; a fourth ends the least recently used.
+KEPT_SERVERS = 3
+_servers: list[ScriptServer] = []
 
 
 def _server_for(env: dict[str, str]) -> ScriptServer | None:
-    """This process's server for `env`: the running one if it was started with the same environment;
-    None (a plain subprocess then) where a server cannot start."""
-    global _server
-    if _server is not None and (_server.owner != os.getpid() or _server.key != server_key(env)):
-        if _server.owner == os.getpid():
-            _server.close()
-        _server = None
-    if _server is None:
+    """This process's server for `env`: a running one started with the same environment, else a new
+    one; None (a plain subprocess then) where a server cannot start."""
+    global _servers
+    key = server_key(env)
+    mine = [s for s in _servers if s.owner == os.getpid()]  # a forked child forgets its parent's servers
+    server = next((s for s in mine if s.key == key and s.process.poll() is None), None)
+    if server is None:
         try:
-            _server = ScriptServer(env)
+            server = ScriptServer(env)
         except OSError as error:
             print(f"warning: {error}; running the script as a subprocess", file=sys.stderr)
             return None
-        atexit.register(_server.close)
-    return _server
+        atexit.register(server.close)
+    mine = [s for s in mine if s is not server] + [server]
+    for old in mine[:-KEPT_SERVERS]:
+        old.close()
+    _servers = mine[-KEPT_SERVERS:]
+    return server

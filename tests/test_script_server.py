@@ -56,25 +56,37 @@ def test_exit_code_and_streams_are_the_scripts(capfd, server_mode):
 
 def test_another_environment_gets_another_server(tmp_path, monkeypatch, server_mode, capfd):
     """What the server's imports may have read is its environment: a run asking for another gets a
-    server started with it, and the old one ends; a per-run variable (LFS_TRAIN_LOSS, which the first
-    test shows reaching the run) starts none. The script is a light one (tqdm's, a console script
-    like LeRobot's), so the servers start in a second; the suite's own warm server is set aside for
-    the test and comes back after it."""
+    server started with it; a per-run variable (LFS_TRAIN_LOSS, which the first test shows reaching the
+    run) starts none. Three servers are kept, so a switch back reuses the first; a fourth environment
+    ends the least recently used. The script is a light one (tqdm's, a console script like LeRobot's), so
+    the servers start in a second; the suite's own warm servers are set aside and come back after."""
     server_mode(True)
-    monkeypatch.setattr(lerobot_scripts, "_server", None)
-    assert lerobot_scripts.run_script("tqdm", ["--version"]) == 0
-    first = lerobot_scripts._server
+    monkeypatch.setattr(lerobot_scripts, "_servers", [])
+
+    def run(**mark):
+        for name, value in mark.items():
+            monkeypatch.setenv(name, value)
+        assert lerobot_scripts.run_script("tqdm", ["--version"], per_run) == 0
+        return lerobot_scripts._servers[-1]
+
+    per_run = {}
+    first = run()
     per_run = {"LFS_TRAIN_LOSS": str(tmp_path / "x")}
-    assert lerobot_scripts.run_script("tqdm", ["--version"], per_run) == 0
-    assert lerobot_scripts._server is first
-    monkeypatch.setenv("LFS_SCRIPT_SERVER_TEST_MARK", "b")
-    assert lerobot_scripts.run_script("tqdm", ["--version"]) == 0
-    second = lerobot_scripts._server
-    assert second is not first and first.process.wait(timeout=30) == 0  # it returned when its stdin closed
-    assert second.process.poll() is None and second.key["LFS_SCRIPT_SERVER_TEST_MARK"] == "b"
+    assert run() is first
+    second = run(LFS_SCRIPT_SERVER_TEST_MARK="b")
+    assert second is not first and second.key["LFS_SCRIPT_SERVER_TEST_MARK"] == "b"
+    assert first.process.poll() is None  # kept
+    monkeypatch.delenv("LFS_SCRIPT_SERVER_TEST_MARK")
+    assert run() is first  # back to the first environment: its server, warm
+    third = run(LFS_SCRIPT_SERVER_TEST_MARK="c")
+    assert lerobot_scripts.KEPT_SERVERS == 3 and lerobot_scripts._servers == [second, first, third]
+    fourth = run(LFS_SCRIPT_SERVER_TEST_MARK="d")
+    assert second.process.wait(timeout=30) == 0  # the least recently used returned when its stdin closed
+    assert lerobot_scripts._servers == [first, third, fourth] and first.process.poll() is None
     from tqdm import __version__
 
     printed = capfd.readouterr().out.splitlines()
-    assert printed.count(__version__) == 3  # each run wrote to this process's stdout
-    second.close()
-    assert second.process.returncode == 0
+    assert printed.count(__version__) == 6  # each run wrote to this process's stdout
+    for server in (first, third, fourth):
+        server.close()
+        assert server.process.returncode == 0
