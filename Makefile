@@ -14,9 +14,12 @@ setup: .venv/.setup-done
 demo: setup
 	bash scripts/demo.sh
 
-# Two pytest workers, one per core; a test file stays on one worker (its module fixtures are built once).
+# One pytest worker more than the cores: with one per core, the tests (waiting on the processes and files
+# they start) kept 1.75 of 2 cores busy. A test file stays on one worker (its module fixtures are built once).
+TEST_WORKERS ?= $(shell echo $$(( $$(nproc) + 1 )))
 test: setup
-	MUJOCO_GL=$${MUJOCO_GL:-egl} HF_HUB_OFFLINE=1 .venv/bin/pytest -q -n 2 --dist loadfile --durations=15
+	MUJOCO_GL=$${MUJOCO_GL:-egl} HF_HUB_OFFLINE=1 .venv/bin/pytest -q -n $(TEST_WORKERS) --dist loadfile \
+	  --durations=15
 
 test-fast: setup  # everything but the tests marked slow (CI runs them all: `make test`)
 	MUJOCO_GL=$${MUJOCO_GL:-egl} HF_HUB_OFFLINE=1 .venv/bin/pytest -q -m "not slow"
