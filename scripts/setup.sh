@@ -68,8 +68,9 @@ if [ "${LFS_INSTALLER:-uv}" = uv ] && "$VENV/bin/python" -m pip install -q "uv>=
     }
     warm lerobot.scripts.lerobot_train lerobot.scripts.lerobot_eval lerobot.scripts.lerobot_record \
       lerobot.scripts.lerobot_dataset_viz transformers.models.auto.modeling_auto & first=$!
-    warm lerobot_policy_lfs lfs_lerobot.cli.study dm_control.suite gymnasium_robotics mujoco rerun timm \
-      accelerate submitit scipy.stats matplotlib.pyplot pytest xdist hypothesis & second=$!
+    # torch last here: by then the first process has compiled it (26 s in all, against 33 with torch early)
+    warm dm_control.suite mujoco gymnasium_robotics rerun scipy.stats matplotlib.pyplot pytest xdist \
+      hypothesis submitit timm accelerate lerobot_policy_lfs lfs_lerobot.cli.study & second=$!
     wait "$first"
     wait "$second"
   else
