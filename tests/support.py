@@ -37,7 +37,7 @@ def dapg_file(task: str) -> Path:
     pytest.skip(message)
 
 
-def reacher_plan(root: Path | None, episodes: int = 2, workers: int = 1, **env) -> CollectionPlan:
+def reacher_plan(root: Path | None, episodes: int = 2, workers: int | None = 1, **env) -> CollectionPlan:
     preset = load_preset("dataset", "dmc_reacher_easy")
     return CollectionPlan(preset="dmc_reacher_easy", env={**preset["env"], **TINY_ENV, **env},
                           oracle=preset["oracle"], episodes=episodes, root=root, workers=workers)

@@ -320,16 +320,17 @@ def test_kill_minus_nine_with_two_workers_then_resume_gives_exactly_n_episodes(t
     assert sorted(p.name for p in staging.glob("episode_*")) == ["episode_000000.npz", "episode_000001.npz"]
     assert not root.exists()
 
-    collect(reacher_plan(root, episodes=KILLED_EPISODES, workers=2, episode_length=KILLED_LENGTH))
+    # resumed as `lerobot collect` does by default for these 3 small episodes: in this process
+    collect(reacher_plan(root, episodes=KILLED_EPISODES, workers=None, episode_length=KILLED_LENGTH))
     _assert_exactly_the_uninterrupted_dataset(root, uninterrupted)
 
 
-def _collect_in_a_process(root: Path, hash_seed: str) -> None:
+def _collect_in_a_process(root: Path, hash_seed: str) -> subprocess.Popen:
     code = ("import sys; from pathlib import Path; sys.path.insert(0, sys.argv[2]); "
             "from support import reacher_plan; from lfs_lerobot.collect import collect; "
             "collect(reacher_plan(Path(sys.argv[1])))")
-    subprocess.run([sys.executable, "-c", code, str(root), str(Path(__file__).parent)], check=True,
-                   env={**os.environ, "PYTHONHASHSEED": hash_seed}, timeout=300)
+    return subprocess.Popen([sys.executable, "-c", code, str(root), str(Path(__file__).parent)],
+                            env={**os.environ, "PYTHONHASHSEED": hash_seed})
 
 
 def test_the_same_data_collected_twice_has_one_fingerprint(tmp_path):
@@ -343,8 +344,8 @@ def test_the_same_data_collected_twice_has_one_fingerprint(tmp_path):
     from lfs_lerobot.fingerprint import dataset_fingerprint
 
     first, second = tmp_path / "first", tmp_path / "second"
-    _collect_in_a_process(first, "1")
-    _collect_in_a_process(second, "2")
+    processes = [_collect_in_a_process(first, "1"), _collect_in_a_process(second, "2")]  # at once
+    assert [p.wait(timeout=300) for p in processes] == [0, 0]
     files = sorted(p.relative_to(first) for p in first.rglob("*") if p.is_file())
     assert files == sorted(p.relative_to(second) for p in second.rglob("*") if p.is_file())
     for rel in files:
