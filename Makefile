@@ -14,9 +14,11 @@ setup: .venv/.setup-done
 demo: setup
 	bash scripts/demo.sh
 
-# One pytest worker more than the cores: with one per core, the tests (waiting on the processes and files
-# they start) kept 1.75 of 2 cores busy. A test file stays on one worker (its module fixtures are built once).
-TEST_WORKERS ?= $(shell echo $$(( $$(nproc) + 1 )))
+# Three pytest workers on this project's 2 cores: with one per core, the tests (waiting on the processes
+# and files they start) kept 1.75 of 2 cores busy. Each worker holds about 1.5 GB and its script servers
+# 0.85 GB each: on a larger machine, set TEST_WORKERS to what its memory allows. A test file stays on one
+# worker (its module fixtures are built once).
+TEST_WORKERS ?= 3
 test: setup
 	MUJOCO_GL=$${MUJOCO_GL:-egl} HF_HUB_OFFLINE=1 .venv/bin/pytest -q -n $(TEST_WORKERS) --dist loadfile \
 	  --durations=15

@@ -102,7 +102,7 @@ def server_key(env: dict[str, str]) -> dict[str, str]:
     return {k: v for k, v in env.items() if k not in PER_RUN and k not in _also_per_run}
 
 
-# The servers this process started, the most recently used last. Three are kept (about 0.7 GB each):
+# The servers this process started, the most recently used last. Three are kept (about 0.85 GB each):
 # the usual environment's and two others', so that a test (or script) that switches to other
 # environments and back does not start the usual one again; a fourth ends the least recently used.
 KEPT_SERVERS = 3
