@@ -323,8 +323,8 @@ def collection_plan(plan: CollectionPlan) -> list[str]:
     length, cameras, side = int(env["episode_length"]), len(env["cameras"]), int(env["image_size"])
     quality = str(env.get("render_quality", "default"))
     chosen = ""
-    if plan.workers is None:
-        chosen = " (one per core)" if workers > 1 or left < 2 else \
+    if plan.workers is None and min(left, os.cpu_count() or 1) > 1:  # a choice was made: say which
+        chosen = " (one per core)" if workers > 1 else \
             " (in this process: the rollouts are shorter than starting workers would save)"
     lines = [f"plan: {left} of {plan.episodes} episodes to collect x {length} steps, {cameras} camera(s) at "
              f"{side} px ({quality} rendering), {workers} worker(s){chosen}"]
