@@ -200,17 +200,23 @@ def collect_estimate(episodes: int, episode_length: int, cameras: int, task: str
     return Estimate(parts, how, [note] if note else [])
 
 
+def _parallel_or_one(cores: int, episodes: int, one_s: float, start_s: float, rates: CpuRates) -> int:
+    """One process per core (at most one per episode) where that beats one process on work that takes
+    `one_s` in one, counting the processes' start-up `start_s`; else 1."""
+    parallel = max(1, min(cores, episodes))
+    processes = min(parallel, rates.cores)
+    faster = processes > 1 and start_s + one_s / (processes * rates.collect_speedup_per_core) < one_s
+    return parallel if faster else 1
+
+
 def collect_workers(cores: int, episodes: int, episode_length: int, cameras: int, task: str, side: int,
                     quality: str, rates: CpuRates = CPU) -> int:
     """The collection's default worker count: one per core (at most one per episode), or 1 (the
-    rollouts in the calling process) when that is estimated faster: a small job's rollouts take less
-    time than the workers' start-up saves."""
-    parallel = max(1, min(cores, episodes))
-    if parallel == 1:
-        return 1
-    one, many = (collect_estimate(episodes, episode_length, cameras, task, side, quality, w, rates).total_s
-                 for w in (1, parallel))
-    return parallel if many < one else 1
+    rollouts in the calling process) when a small job's rollouts take less time than the workers'
+    start-up saves (the video writing is the same either way)."""
+    fps, _ = render_rate(task, side, quality, rates)
+    return _parallel_or_one(cores, episodes, episodes * episode_length * cameras / fps, rates.worker_start_s,
+                            rates)
 
 
 def eval_envs(cores: int, episodes: int, episode_length: int, cameras: int, task: str, side: int,
@@ -218,14 +224,9 @@ def eval_envs(cores: int, episodes: int, episode_length: int, cameras: int, task
     """An evaluation's default parallel envs: one per core (at most one per episode), or 1 (stepped in
     the evaluating process) when the frames of its `evaluations` (the envs serve them all, started once)
     render in less time than starting the env workers saves."""
-    parallel = max(1, min(cores, episodes))
-    if parallel == 1:
-        return 1
     fps, _ = render_rate(task, side, quality, rates)
-    one = evaluations * episodes * episode_length * cameras / fps
-    processes = min(parallel, rates.cores)
-    many = rates.env_start_s + one / (processes * rates.collect_speedup_per_core)
-    return parallel if many < one else 1
+    return _parallel_or_one(cores, episodes, evaluations * episodes * episode_length * cameras / fps,
+                            rates.env_start_s, rates)
 
 
 def duration(seconds: float) -> str:

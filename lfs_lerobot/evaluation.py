@@ -35,7 +35,7 @@ def parallel_envs(episodes: int, env: dict[str, Any] | None = None, evaluations:
     from lfs_lerobot import estimate
 
     return estimate.eval_envs(os.cpu_count() or 1, episodes, int(env["episode_length"]),
-                              max(1, len(env.get("cameras") or [None])), str(env["task"]),
+                              max(1, len(env.get("cameras") or ())), str(env["task"]),
                               int(env["image_size"]), str(env.get("render_quality", "default")), evaluations)
 
 

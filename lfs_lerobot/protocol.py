@@ -154,10 +154,11 @@ def evaluate_checkpoints(run_dir: Path, env: dict[str, Any], episodes: int, seed
     evaluator: Evaluator | None = None  # made at the first checkpoint not yet evaluated
     losses = train_loss.read(run_dir)
     previous = 0
-    chosen = [m for m in checkpoints(run_dir) if steps is None or int(m.parent.name) in steps]
+    models = checkpoints(run_dir)
+    chosen = [m for m in models if steps is None or int(m.parent.name) in steps]
     pending = sum(not _eval_info(run_dir, folder, m).is_file() for m in chosen)  # one set of envs serves all
     try:
-        for model in checkpoints(run_dir):
+        for model in models:
             step = int(model.parent.name)
             since, previous = previous, step
             if model not in chosen:

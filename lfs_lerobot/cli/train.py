@@ -330,10 +330,14 @@ class TrainPlan:
         return plan_lines(self.settings, env, self.schedule, self.protocol, self.frames, self.values,
                           self.has_env)
 
+    @property
+    def recorded_env(self) -> dict:
+        """The env settings the dataset recorded (none for a dataset without a simulator)."""
+        return self.dataset.metadata["env"] or {}
+
     def env_flags(self) -> list[str]:
         """The evaluation env, rebuilt from the settings the dataset recorded."""
-        env = self.dataset.metadata["env"] or {}
-        return [f"--env.{key}={flag_value(value)}" for key, value in env.items()]
+        return [f"--env.{key}={flag_value(value)}" for key, value in self.recorded_env.items()]
 
     def lerobot_train_args(self) -> list[str]:
         policy = self.settings.policy
@@ -342,9 +346,9 @@ class TrainPlan:
                  if k != "type" and not s.is_default]
         args += [*self.push_flags(), f"--dataset.repo_id={self.dataset.repo_id}",
                  f"--dataset.root={self.dataset.root}"]
-        env = self.dataset.metadata["env"] or {}
         args += self.env_flags()
-        args += protocol.eval_flags(self.protocol.eval_episodes, env=env) if self.has_env else []
+        if self.has_env:
+            args += protocol.eval_flags(self.protocol.eval_episodes, env=self.recorded_env)
         args += [f"--{k}={flag_value(s.value)}" for k, s in self.settings.training.items() if k != "seed"]
         # Both protocols evaluate the saved checkpoints afterwards with LeRobot's evaluation loop.
         args += protocol.lerobot_train_flags(self.schedule)
@@ -357,7 +361,7 @@ class TrainPlan:
     def lerobot_eval_args(self) -> list[str]:
         """The fixed evaluation seeds at every evaluation point."""
         args = self.env_flags() + protocol.lerobot_eval_flags(self.protocol.eval_episodes,
-                                                              env=self.dataset.metadata["env"] or {})
+                                                              env=self.recorded_env)
         return args + ([f"--policy.device={self.values['device']}"] if "device" in self.values else [])
 
 
