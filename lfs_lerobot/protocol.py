@@ -22,6 +22,12 @@ Test domains (`evaluate_in_domain`, for the robustness studies): the TOP_K check
 clean evaluation selected are evaluated again, on the same seeds, in an env with a distraction
 (lfs_lerobot/envs/distraction.py), and their mean is the run's figure in that domain. The selection
 never looks at the test domain.
+
+A run's own seeds (`evaluate_on_own_seeds`, a check of the fixed seeds): the PVR pipeline the paper's
+Adroit figures come from evaluates each run on seeds that start at its training seed
+(`sample_paths(..., base_seed=config.seed)`), so each seed of a study sees other scenes. Here every
+checkpoint of a finished run is evaluated again on `own_first_seed(seed)` + i, past the fixed seeds and
+every collection seed, and the top-3 mean is taken as in the protocol.
 """
 
 from __future__ import annotations
@@ -47,6 +53,8 @@ from lfs_lerobot.provenance import (
 # Seed of the first evaluation episode: LeRobot's default seed, and past every collection seed.
 FIRST_EVAL_SEED = 1000
 TOP_K = 3
+OWN_SEEDS_FOLDER = "protocol_own_seeds"
+OWN_SEEDS_RECORD = "own_seeds.json"
 PROTOCOLS = ("paper", "final")
 METRICS = ("return", "success")
 
@@ -265,4 +273,38 @@ def evaluate_in_domain(run_dir: Path, env: dict[str, Any], distraction: str,
                                           domain=test_domain(domain_env)), **encoder_record(last)}
     summary["wall_s"] = time.time() - start
     written.write_text(json.dumps(summary, indent=2))
+    return summary
+
+
+def own_first_seed(seed: int) -> int:
+    """The first evaluation seed of a run trained with `seed`: 2000 for seed 0, 3000 for seed 1, ...; apart
+    from the fixed seeds (FIRST_EVAL_SEED..) and from the collections' (below FIRST_EVAL_SEED)."""
+    if seed < 0:
+        raise ValueError(f"seed={seed}: training seeds are 0 or more.")
+    return FIRST_EVAL_SEED * (seed + 2)
+
+
+def evaluate_on_own_seeds(run_dir: Path, env: dict[str, Any], seed: int,
+                          device: str | None = None) -> dict[str, Any]:
+    """Every checkpoint of the finished run in `run_dir` (trained with `seed`) evaluated on as many episodes
+    as its protocol.json, seeded `own_first_seed(seed)` + i; the top-3 mean of its metric. Written to
+    `<run>/own_seeds.json` (evaluations under `<run>/protocol_own_seeds/`); a finished one is read back."""
+    written = run_dir / OWN_SEEDS_RECORD
+    if written.is_file():
+        return json.loads(written.read_text())
+    clean = json.loads((run_dir / "protocol.json").read_text())
+    episodes = clean["evaluations"][0]["episodes"]
+    steps_per_epoch = clean["evaluations"][-1]["step"] / clean["evaluations"][-1]["epoch"]
+    first = own_first_seed(seed)
+    start = time.time()
+    results = evaluate_checkpoints(run_dir, env, episodes, first, steps_per_epoch, device,
+                                   folder=OWN_SEEDS_FOLDER)
+    summary = summarize(results, clean["metric"], None)
+    last = checkpoints(run_dir)[-1]
+    summary["provenance"] = {**provenance(list(range(first, first + episodes)), dataset_root=trained_on(last),
+                                          domain=test_domain(env)), **encoder_record(last)}
+    summary["wall_s"] = time.time() - start
+    tmp = written.with_suffix(".tmp")
+    tmp.write_text(json.dumps(summary, indent=2))
+    tmp.replace(written)
     return summary

@@ -102,3 +102,20 @@ def test_each_checkpoint_prints_its_line_as_its_evaluation_finishes(tmp_path, mo
     line = protocol.checkpoint_line({"step": 780, "epoch": 780, "return": 1.0, "success": 0.0},
                                     "protocol_color_hard")
     assert line == "checkpoint 000780 (color_hard): return 1.0, success 0%"
+
+
+def test_each_training_seed_has_its_own_evaluation_seeds_apart_from_the_fixed_and_the_collections():
+    from lfs_lerobot.collect import MAX_ATTEMPTS
+    from lfs_lerobot.protocol import own_first_seed
+
+    episodes = 100  # the most any preset evaluates or collects
+    collected = set(range(MAX_ATTEMPTS * episodes))  # seed + i + k * episodes, k < MAX_ATTEMPTS
+    fixed = set(range(FIRST_EVAL_SEED, FIRST_EVAL_SEED + episodes))
+    seen: set[int] = set()
+    for seed in range(10):
+        own = set(range(own_first_seed(seed), own_first_seed(seed) + episodes))
+        assert not own & (collected | fixed | seen), seed
+        seen |= own
+    assert own_first_seed(1) == 3000
+    with pytest.raises(ValueError, match="seed=-1"):
+        own_first_seed(-1)

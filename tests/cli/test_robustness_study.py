@@ -83,3 +83,36 @@ def test_lerobot_eval_runs_lerobot_eval_in_a_test_domain(study, capsys):
     assert json.loads((out / "eval_info.json").read_text())["overall"]["n_episodes"] == 1
     record = json.loads((out / "provenance.json").read_text())
     assert record["distraction"] == "video" and record["eval_seeds"] == [1000]
+
+
+def test_each_run_is_evaluated_again_on_its_own_seeds_as_lerobot_eval_gives(study, tmp_path, capsys):
+    """`analysis.own_seeds`: every checkpoint of each run on the seeds its training seed gives (3000.. for
+    seed 1), each figure what `lerobot eval seed=` returns for that checkpoint; read back on a second call."""
+    from lfs_lerobot.analysis import own_seeds
+
+    tmp, _ = study
+    report = tmp_path / "reports" / "own.md"
+    argv = [f"study_dir={tmp / 'out'}", f"output={report}", "device=cpu"]
+    assert own_seeds.main(argv) == 0
+    for demos in (1, 2):
+        run_dir = tmp / "out" / f"lfs_aug-{demos}demos-seed1"
+        mine = json.loads((run_dir / "own_seeds.json").read_text())
+        assert mine["provenance"]["eval_seeds"] == [3000]
+        clean = json.loads((run_dir / "protocol.json").read_text())
+        assert [e["step"] for e in mine["evaluations"]] == [e["step"] for e in clean["evaluations"]]
+        step = mine["evaluations"][-1]["step"]
+        info = json.loads((run_dir / "protocol_own_seeds" / f"step_{step:06d}" / "eval_info.json").read_text())
+        assert [e["seed"] for e in info["per_episode"]] == [3000]
+        model = run_dir / "checkpoints" / f"{step:06d}" / "pretrained_model"
+        out = tmp_path / f"eval-{demos}"
+        assert main(["eval", f"policy={model}", "episodes=1", "seed=3000", f"output_dir={out}", "device=cpu"]) == 0
+        independent = json.loads((out / "eval_info.json").read_text())["overall"]["avg_sum_reward"]
+        assert mine["evaluations"][-1]["return"] == pytest.approx(independent, rel=1e-6)
+    text = report.read_text()
+    assert text.startswith(f"Produced by `python -m lfs_lerobot.analysis.own_seeds {' '.join(argv)}`")
+    assert "| lfs_aug-2demos | 1 |" in text
+    stamps = {p: p.stat().st_mtime_ns for p in (tmp / "out").rglob("own_seeds.json")}
+    assert own_seeds.main(argv) == 0
+    assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
+    assert own_seeds.main([f"study_dir={tmp / 'missing'}"]) == 2
+    assert "no such folder" in capsys.readouterr().err
