@@ -42,11 +42,11 @@ def test_wheel_ships_the_presets_and_the_sac_actors_and_finds_them(tmp_path):
     actors = Path(found["actors"])
     assert actors == site / "lfs_lerobot" / "oracles" / "sac_actors"
     source = sorted(p for p in (REPO / "lfs_lerobot" / "oracles" / "sac_actors").iterdir() if p.is_file())
-    assert {p.name for p in source} >= {"manifest.json", "walker_stand.pt"}
+    assert {p.name for p in source} >= {"manifest.json", "walker_stand.pt", "walker_walk.pt"}
     assert sorted(p.name for p in actors.iterdir()) == [p.name for p in source]
     for path in source:
         assert (actors / path.name).read_bytes() == path.read_bytes(), path.name
-    assert "walker_stand" in found["manifest"]
+    assert {"walker_stand", "walker_walk"} <= found["manifest"].keys()
     for entry in found["manifest"].values():
         assert hashlib.sha256((actors / entry["file"]).read_bytes()).hexdigest() == entry["sha256"]
 

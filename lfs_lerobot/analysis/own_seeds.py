@@ -16,7 +16,7 @@ from pathlib import Path
 import draccus
 from lerobot.envs.configs import EnvConfig
 
-import lfs_lerobot.envs.configuration_envs  # noqa: F401  (registers the env types the runs were trained in)
+from lfs_lerobot.plugin import register_all
 from lfs_lerobot.presets import UserError
 from lfs_lerobot.protocol import checkpoints, evaluate_on_own_seeds, own_first_seed
 from lfs_lerobot.report import difference_interval, mean_interval, metric_scale
@@ -116,6 +116,7 @@ def write_report(settings: Settings, command: str, records: dict[str, list[tuple
 
 
 def main(argv: list[str]) -> int:
+    register_all()  # the policy and env types the runs were trained with
     try:
         settings = Settings.parse(argv)
         runs = finished_runs(settings.study_dir)

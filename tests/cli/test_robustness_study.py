@@ -2,6 +2,8 @@
 LeRobot evaluation path, and `lerobot eval distraction=` through lerobot-eval itself."""
 
 import json
+import subprocess
+import sys
 
 import pytest
 import yaml
@@ -93,7 +95,9 @@ def test_each_run_is_evaluated_again_on_its_own_seeds_as_lerobot_eval_gives(stud
     tmp, _ = study
     report = tmp_path / "reports" / "own.md"
     argv = [f"study_dir={tmp / 'out'}", f"output={report}", "device=cpu"]
-    assert own_seeds.main(argv) == 0
+    done = subprocess.run([sys.executable, "-m", "lfs_lerobot.analysis.own_seeds", *argv],
+                          capture_output=True, text=True, timeout=600)  # as a user runs it
+    assert done.returncode == 0, done.stderr[-2000:]
     for demos in (1, 2):
         run_dir = tmp / "out" / f"lfs_aug-{demos}demos-seed1"
         mine = json.loads((run_dir / "own_seeds.json").read_text())
@@ -101,11 +105,13 @@ def test_each_run_is_evaluated_again_on_its_own_seeds_as_lerobot_eval_gives(stud
         clean = json.loads((run_dir / "protocol.json").read_text())
         assert [e["step"] for e in mine["evaluations"]] == [e["step"] for e in clean["evaluations"]]
         step = mine["evaluations"][-1]["step"]
-        info = json.loads((run_dir / "protocol_own_seeds" / f"step_{step:06d}" / "eval_info.json").read_text())
+        evaluated = run_dir / "protocol_own_seeds" / f"step_{step:06d}"
+        info = json.loads((evaluated / "eval_info.json").read_text())
         assert [e["seed"] for e in info["per_episode"]] == [3000]
         model = run_dir / "checkpoints" / f"{step:06d}" / "pretrained_model"
         out = tmp_path / f"eval-{demos}"
-        assert main(["eval", f"policy={model}", "episodes=1", "seed=3000", f"output_dir={out}", "device=cpu"]) == 0
+        args = ["eval", f"policy={model}", "episodes=1", "seed=3000", f"output_dir={out}", "device=cpu"]
+        assert main(args) == 0
         independent = json.loads((out / "eval_info.json").read_text())["overall"]["avg_sum_reward"]
         assert mine["evaluations"][-1]["return"] == pytest.approx(independent, rel=1e-6)
     text = report.read_text()

@@ -16,6 +16,9 @@ from lfs_lerobot.oracles.factory import make_oracle
 from lfs_lerobot.oracles.sac import SacOracle
 from lfs_lerobot.presets import UserError, load_preset
 
+# The prior work's DMControl experts (DDPG, eai-vc#14): a shipped actor must reach its task's figure.
+DDPG_RETURNS = {"walker_stand": 971.2, "walker_walk": 918.1, "reacher_easy": 963.0, "cheetah_run": 759.2,
+                "finger_spin": 743.3}
 SPEC = {"kind": "sac", "task": "reacher_easy", "steps": 300, "seed": 0, "episode_length": 50}
 
 
@@ -71,13 +74,14 @@ def test_a_tampered_shipped_actor_is_refused_with_what_to_do(shipped_folder):
 
 
 def test_the_package_manifest_matches_its_files_and_the_presets(monkeypatch):
-    """The package ships walker_stand's actor at least; every listed actor's bytes hash to its recorded
-    sha256, its settings are those its dataset preset gives SacOracle at the code's version, and
-    that preset's oracle is served from the shipped file, never trained."""
+    """The package ships walker_stand's and walker_walk's actors at least; every listed actor's bytes hash
+    to its recorded sha256, its return over 100 evaluation episodes reaches the task's DDPG expert, its
+    settings are those its dataset preset gives SacOracle at the code's version, and that preset's
+    oracle is served from the shipped file, never trained."""
     manifest_path = shipped.ACTORS_DIR / shipped.MANIFEST
     assert manifest_path.is_file(), f"the package ships no {manifest_path}"
     entries = json.loads(manifest_path.read_text())
-    assert "walker_stand" in entries
+    assert {"walker_stand", "walker_walk"} <= entries.keys()
     assert {p.name for p in shipped.ACTORS_DIR.glob("*.pt")} == {e["file"] for e in entries.values()}
 
     def no_training(*args, **kwargs):
@@ -89,6 +93,8 @@ def test_the_package_manifest_matches_its_files_and_the_presets(monkeypatch):
     for task, entry in entries.items():
         path = shipped.ACTORS_DIR / entry["file"]
         assert hashlib.sha256(path.read_bytes()).hexdigest() == entry["sha256"]
+        assert entry["returns"]["episodes"] == 100 and entry["returns"]["first_seed"] == 1000
+        assert entry["returns"]["mean"] >= DDPG_RETURNS[task], task
         preset = presets[task]
         expected = {k: v for k, v in preset.items() if k not in ("kind", "source")}
         assert entry["settings"] == {**expected, "version": SacOracle.version}
