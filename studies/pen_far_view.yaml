@@ -19,6 +19,7 @@ description: "Pen, far view: lfs vs lfs_aug on Adroit pen's vil_camera, 100 DAPG
 # lfs_aug - lfs is above 0 with a 95% Welch interval above 0; it is ruled out as the explanation if
 # that interval lies below 0 (lfs wins in both views); otherwise undecided at 3 seeds, and the far
 # minus near difference of the two gaps is reported beside it.
+# Result (3 seeds, pinned physics): lfs 40.0%, lfs_aug 22.7%, lfs_aug - lfs = -17.3 [-24.0, -10.7]: ruled out.
 scale: "84 px, far view (vil_camera), 100 demos, 30 epochs (evaluated every 5, 25 episodes, top-3 mean), 3 seeds"
 dataset: adroit_pen
 collect:
