@@ -10,7 +10,7 @@ env:                      # fields of the LeRobot EnvConfig `lfs_dmc` (--env.<ke
 oracle:                   # state-based SAC trained here on first use, cached by its settings (lfs_lerobot/oracles/sac.py)
   kind: sac
   task: finger_spin
-  steps: 300000          # environment steps of training (time, shorter runs: docs/oracles.md)
+  steps: 200000          # environment steps of training (time, shorter runs: docs/oracles.md)
   seed: 0
   action_repeat: 2        # must match env: (the expert is trained on the same env)
   episode_length: 500
