@@ -57,6 +57,14 @@ def policy_cameras(model_dir: Path) -> list[str]:
     return [key[len(prefix):] for key in inputs if key in read and key.startswith(prefix)]
 
 
+def trained_env(model_dir: Path) -> dict[str, Any] | None:
+    """The env settings the dataset of the checkpoint in `model_dir` recorded (its train_config.json), or
+    None when it names none (a dataset recorded on the real arm has no simulator)."""
+    train_config = Path(model_dir) / "train_config.json"
+    env = json.loads(train_config.read_text()).get("env") if train_config.is_file() else None
+    return draccus.decode(EnvConfig, env).recorded_settings() if env else None
+
+
 def env_for_policy(env: dict[str, Any], model_dir: Path) -> dict[str, Any]:
     """`env` (a dataset's recorded settings) rendering only the cameras the policy in `model_dir` reads."""
     if "cameras" not in env:

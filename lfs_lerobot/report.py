@@ -98,7 +98,7 @@ def policy_labels(studies: list[dict[str, Any]]) -> dict[str, str]:
     return labels
 
 
-def _fmt(mean: float, low: float, high: float, digits: int = 1) -> str:
+def fmt_interval(mean: float, low: float, high: float, digits: int = 1) -> str:
     if math.isnan(low):
         return f"{mean:.{digits}f}"
     return f"{mean:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
@@ -170,8 +170,8 @@ def table(rows: list[dict[str, Any]], scale_note: str) -> str:
         cells = [row["task"], row.get("scale") or "-", metric]
         for policy in POLICIES:
             interval = row["policies"][policy]["interval"]
-            cells.append(_fmt(*interval) if interval else "-")
-        cells.append(_fmt(*row["difference"]) if row["difference"] else "-")
+            cells.append(fmt_interval(*interval) if interval else "-")
+        cells.append(fmt_interval(*row["difference"]) if row["difference"] else "-")
         cells.append("-" if row["oracle"] is None else f"{row['oracle']:.1f}")
         paper = PAPER_TABLE2.get(row["task"], {})
         cells += [f"{paper[p]:.1f}" if p in paper else "-" for p in POLICIES]
@@ -208,7 +208,7 @@ def _between_scales(rows: list[dict[str, Any]]) -> list[str]:
         cells = [other["task"], other["scale"] or "-", first["scale"] or "-"]
         for policy in POLICIES:
             a, b = other["policies"][policy]["values"], first["policies"][policy]["values"]
-            cells.append(_fmt(*difference_interval(a, b)) if a and b else "-")
+            cells.append(fmt_interval(*difference_interval(a, b)) if a and b else "-")
         lines.append("| " + " | ".join(cells) + " |")
     return lines
 
@@ -224,8 +224,8 @@ def _other_policies(rows: list[dict[str, Any]]) -> list[str]:
              "|---|---|---|---|---|---|"]
     for row, _, cell in others:
         aug = row["policies"]["lfs_aug"]["values"]
-        versus = _fmt(*difference_interval(cell["values"], aug)) if cell["values"] and aug else "-"
-        mean = _fmt(*cell["interval"]) if cell["interval"] else "-"
+        versus = fmt_interval(*difference_interval(cell["values"], aug)) if cell["values"] and aug else "-"
+        mean = fmt_interval(*cell["interval"]) if cell["interval"] else "-"
         lines.append(f"| {row['task']} | {row.get('scale') or '-'} | {cell['label']} | {mean} | {versus} "
                      f"| {len(cell['values'])} |")
     if any(cell.get("random") for _, _, cell in others):
@@ -481,7 +481,7 @@ def robustness_table(rows: dict[str, Any], tasks: list[str], scale_note: str) ->
         cells = [labels.get(policy, policy)]
         for d in domains:
             interval = rows["pooled"][policy][d]["interval"]
-            cells.append(_fmt(*interval) if interval else "-")
+            cells.append(fmt_interval(*interval) if interval else "-")
         cells += [f"{PAPER_TABLE3[d][policy]:.1f}" if policy in PAPER_TABLE3[d] else "-" for d in tested]
         cells.append(str(len(rows["pooled"][policy][domains[0]]["values"])))
         lines.append("| " + " | ".join(cells) + " |")
@@ -510,7 +510,7 @@ def robustness_table(rows: dict[str, Any], tasks: list[str], scale_note: str) ->
     ]
     for task in tasks:
         for policy, by_domain in rows["per_task"][task].items():
-            cells = " | ".join(_fmt(*by_domain[d]) for d in domains)
+            cells = " | ".join(fmt_interval(*by_domain[d]) for d in domains)
             lines.append(f"| {task} | {labels.get(policy, policy)} | {cells} |")
         lines += _floor_line(task, _floor_of(floor, task), len(domains))
     return "\n".join(lines)
@@ -661,7 +661,8 @@ def data_efficiency_table(rows: dict[str, Any], scale_note: str) -> str:
     floor, labels = rows["floor"], rows.get("labels", {})
     for task, by_policy in groups:
         for policy, by_count in by_policy.items():
-            cells = [_fmt(*by_count[n]["interval"]) if by_count[n]["interval"] else "-" for n in counts]
+            cells = [fmt_interval(*by_count[n]["interval"]) if by_count[n]["interval"] else "-"
+                     for n in counts]
             lines.append(f"| {task} | {labels.get(policy, policy)} | " + " | ".join(cells) + " |")
         lines += _floor_line(task, _floor_of(floor, task), len(counts))
     lines += [

@@ -13,13 +13,11 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-import draccus
-from lerobot.envs.configs import EnvConfig
-
+from lfs_lerobot.evaluation import trained_env
 from lfs_lerobot.plugin import register_all
 from lfs_lerobot.presets import UserError
 from lfs_lerobot.protocol import checkpoints, evaluate_on_own_seeds, own_first_seed
-from lfs_lerobot.report import difference_interval, mean_interval, metric_scale
+from lfs_lerobot.report import difference_interval, fmt_interval, mean_interval, metric_scale
 
 RUN_NAME = re.compile(r"^(?P<policy>.+)-seed(?P<seed>\d+)$")
 
@@ -67,20 +65,12 @@ def finished_runs(study_dir: Path) -> list[Run]:
     return sorted(runs, key=lambda r: (r.policy, r.seed))
 
 
-def trained_env(run: Run) -> dict:
-    """The env settings the run's dataset recorded, from its last checkpoint's train_config.json."""
-    config = json.loads((checkpoints(run.folder)[-1] / "train_config.json").read_text())
-    return draccus.decode(EnvConfig, config["env"]).recorded_settings()
-
-
 def cell(values: list[float], scale: float) -> str:
-    mean, low, high = mean_interval([v * scale for v in values])
-    return f"{mean:.1f}" if low != low else f"{mean:.1f} [{low:.1f}, {high:.1f}]"
+    return fmt_interval(*mean_interval([v * scale for v in values]))
 
 
 def difference(treated: list[float], control: list[float], scale: float) -> str:
-    diff, low, high = difference_interval([v * scale for v in treated], [v * scale for v in control])
-    return f"{diff:.1f}" if low != low else f"{diff:.1f} [{low:.1f}, {high:.1f}]"
+    return fmt_interval(*difference_interval([v * scale for v in treated], [v * scale for v in control]))
 
 
 def write_report(settings: Settings, command: str, records: dict[str, list[tuple[Run, dict, dict]]]) -> str:
@@ -127,7 +117,8 @@ def main(argv: list[str]) -> int:
     for number, run in enumerate(runs, 1):
         print(f"[{number}/{len(runs)}] {run.folder.name}: own seeds from {own_first_seed(run.seed)}",
               flush=True)
-        mine = evaluate_on_own_seeds(run.folder, trained_env(run), run.seed, settings.device)
+        mine = evaluate_on_own_seeds(run.folder, trained_env(checkpoints(run.folder)[-1]), run.seed,
+                                     settings.device)
         clean = json.loads((run.folder / "protocol.json").read_text())
         records.setdefault(run.policy, []).append((run, clean, mine))
     command = "python -m lfs_lerobot.analysis.own_seeds " + " ".join(shlex.quote(a) for a in argv)

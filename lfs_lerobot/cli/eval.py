@@ -8,15 +8,13 @@ import json
 import sys
 from pathlib import Path
 
-import draccus
-from lerobot.envs.configs import EnvConfig
 from lerobot.robots.utils import make_robot_from_config
 from safetensors import safe_open
 
 from lfs_lerobot import hub
 from lfs_lerobot.cli.args import Command, Value, as_int, flag_value
 from lfs_lerobot.cli.resolve import resolve_dataset
-from lfs_lerobot.evaluation import env_for_policy
+from lfs_lerobot.evaluation import env_for_policy, trained_env
 from lfs_lerobot.lerobot_scripts import run_script
 from lfs_lerobot.optional import require_all, robot_packages
 from lfs_lerobot.presets import PresetError, UserError
@@ -151,13 +149,12 @@ def run_folder(model_dir: Path) -> Path:
 def recorded_env(values: dict[str, str], model_dir: Path) -> dict:
     if "dataset" in values:
         return resolve_dataset(values).metadata["env"]
-    train_config = model_dir / "train_config.json"
-    env = json.loads(train_config.read_text()).get("env") if train_config.is_file() else None
-    if not env:
+    env = trained_env(model_dir)
+    if env is None:
         raise PresetError(f"{model_dir} does not say which env it was trained with (a dataset recorded on "
                           "the real arm has no simulator); pass dataset=<preset>, or evaluate on the robot: "
                           f"`lerobot eval policy={model_dir} robot=xarm7 task=reach|pick`.")
-    return draccus.decode(EnvConfig, env).recorded_settings()
+    return env
 
 
 def with_test_domain(env: dict, values: dict[str, str]) -> dict:
