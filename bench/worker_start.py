@@ -3,19 +3,23 @@ env with 1 env and 2 asynchronous ones, side by side.
 
     .venv/bin/python bench/worker_start.py [--runs 2]
 
-Collects 2 episodes of 12 steps (32 px reacher, tests/support.py's plan) with `workers=1` (in this
-process) and `workers=2` (spawned workers), alternating; then builds LeRobot's vector env of the same
-reacher with 1 env and with 2 (AsyncVectorEnv, forkserver workers), resets it and steps it 12 times,
-alternating. The rollouts themselves take about a second, so the differences are the start-up that
-lfs_lerobot/estimate.py's `worker_start_s` and `env_start_s` hold.
+Collects 2 episodes of 12 steps (32 px reacher, tests/support.py's plan) with `workers=1` (in the
+process) and `workers=2` (workers forked from the forkserver, lfs_lerobot/workers.py); builds LeRobot's
+vector env of the same reacher with 1 env and with 2 (AsyncVectorEnv, the same forkserver), resets it
+and steps it 12 times. Each case runs in a fresh process, alternating, twice there: the first is what
+`lerobot collect` or a study's first evaluation pays (the forkserver starts), the second what a later
+one in the same process pays. The rollouts themselves take about a second, so the differences are the
+start-up that lfs_lerobot/estimate.py's `worker_start_s` and `env_start_s` hold.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shutil
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -55,27 +59,54 @@ def env_s(envs: int) -> float:
     return time.perf_counter() - start
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=int, default=2)
-    runs = parser.parse_args().runs
+def measure(kind: str, n: int, path: str) -> list[float]:
+    """In this (fresh) process, its imports done first: the cold start, then the same again (the
+    forkserver running: what a study's later runs pay). `path` "before": the workers as they started
+    before lfs_lerobot/workers.py (a spawned pool; LeRobot's forkserver importing only the main module)."""
+    import multiprocessing
+
+    from lfs_lerobot import collect
     from lfs_lerobot.plugin import register_all
+    from lfs_lerobot.workers import forkserver_context
 
     register_all()
     folder = Path(tempfile.mkdtemp(prefix="bench-worker-start-"))
-    times: dict[str, list[float]] = {}
-    for _ in range(runs):
-        for workers in (1, 2):
-            times.setdefault(f"collect, {workers} worker(s)", []).append(collect_s(workers, folder))
-        for envs in (1, 2):
-            times.setdefault(f"evaluation env, {envs} env(s)", []).append(env_s(envs))
+    if path == "before":
+        collect.forkserver_context = lambda: multiprocessing.get_context("spawn")
+    elif kind == "evaluation" and n > 1:
+        forkserver_context()  # as lfs_lerobot.evaluation.Evaluator does
+    times = [collect_s(n, folder) if kind == "collect" else env_s(n) for _ in range(2)]
     shutil.rmtree(folder)
-    median = {name: statistics.median(values) for name, values in times.items()}
-    for name, values in times.items():
-        print(f"{name}: {', '.join(f'{v:.1f}' for v in values)} s (median {median[name]:.1f})")
-    collect_start = median["collect, 2 worker(s)"] - median["collect, 1 worker(s)"]
-    env_start = median["evaluation env, 2 env(s)"] - median["evaluation env, 1 env(s)"]
-    print(f"collection workers' start-up: {collect_start:.1f} s; evaluation envs': {env_start:.1f} s")
+    return times
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=2)
+    parser.add_argument("--one", nargs=3, metavar=("KIND", "N", "PATH"), help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.one:
+        print(json.dumps(measure(args.one[0], int(args.one[1]), args.one[2])))
+        return
+    # one process alone starts no workers: the same on either path
+    cases = [(kind, n, path) for path in ("before", "now") for kind in ("collect", "evaluation")
+             for n in (1, 2) if n > 1 or path == "now"]
+    times: dict[tuple, list[list[float]]] = {}
+    for _ in range(args.runs):  # alternating, each in a fresh process
+        for case in cases:
+            done = subprocess.run([sys.executable, __file__, "--one", *map(str, case)], capture_output=True,
+                                  text=True, check=True)
+            times.setdefault(case, []).append(json.loads(done.stdout.strip().splitlines()[-1]))
+    median = {case: [statistics.median(run[i] for run in runs) for i in (0, 1)]
+              for case, runs in times.items()}
+    for (kind, n, path), runs in times.items():
+        print(f"{kind}, {n} process(es), {path}: first {', '.join(f'{run[0]:.1f}' for run in runs)} s, again "
+              f"{', '.join(f'{run[1]:.1f}' for run in runs)} s")
+    for kind in ("collect", "evaluation"):
+        alone = median[kind, 1, "now"]
+        start = {path: [median[kind, 2, path][i] - alone[i] for i in (0, 1)] for path in ("before", "now")}
+        print(f"{kind}: 2 workers' start-up {start['before'][0]:.1f} s before, {start['now'][0]:.1f} s now "
+              f"in a fresh process; {start['before'][1]:.1f} s before, {start['now'][1]:.1f} s now again")
 
 
 if __name__ == "__main__":

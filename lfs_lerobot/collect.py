@@ -9,7 +9,6 @@ any moment therefore leaves either a complete dataset or staged episodes that th
 from __future__ import annotations
 
 import json
-import multiprocessing
 import os
 import shutil
 import time
@@ -26,6 +25,7 @@ from lfs_lerobot.envs.configuration_envs import LfsEnvConfig
 from lfs_lerobot.envs.factory import make_env, make_env_config
 from lfs_lerobot.oracles.factory import Oracle, make_oracle
 from lfs_lerobot.presets import PresetError
+from lfs_lerobot.workers import forkserver_context
 
 MAX_ATTEMPTS = 10  # seeds tried per slot when only successful episodes are kept
 
@@ -219,7 +219,7 @@ def _state_names(env: gym.Env) -> list[str] | None:
 
 
 def _build_dataset(plan: CollectionPlan, summaries: list[dict[str, Any]], oracle_info: dict) -> None:
-    # deferred: the dataset writer (about a second), which the spawned rollout workers never need
+    # deferred: the dataset writer (about a second), which the rollout workers never need
     import av
     import datasets
     from lerobot.datasets import LeRobotDataset
@@ -387,7 +387,6 @@ def _run_slots(plan: CollectionPlan, slots: list[int]):
         finally:  # in this process: the simulator goes now, not when the process ends
             _Worker.close()
         return
-    # spawn: each worker builds its own simulator and EGL context.
-    context = multiprocessing.get_context("spawn")
+    context = forkserver_context()  # each worker builds its own simulator and EGL context
     with context.Pool(workers, initializer=_Worker.init, initargs=(plan,)) as pool:
         yield from pool.imap_unordered(_Worker.run_slot, slots)

@@ -70,14 +70,15 @@ class CpuRates:
     # phase on this machine (adroit_pen, 2 cameras x 100 frames an episode: 1.74 s/episode at 256 px,
     # 1.0 s/episode at 84 px).
     write_s_per_frame: dict[int, float] = field(default_factory=lambda: {84: 0.005, 256: 0.0087})
-    # Starting the collection's worker processes: each spawned worker imports torch, LeRobot's configs
-    # and this package before it builds its simulator. bench/worker_start.py, idle (medians of 2): the
-    # same 2 tiny episodes took 9.7 s with 2 workers, 2.0 s in the calling process.
-    worker_start_s: float = 7.7
-    # Starting an evaluation's parallel envs (LeRobot's AsyncVectorEnv: forkserver workers, the server
-    # importing the main module first): bench/worker_start.py, idle (medians of 2): 12 steps of the same
-    # env took 9.5 s with 2 envs, 0.5 s with 1.
-    env_start_s: float = 9.1
+    # Starting the collection's 2 worker processes in a fresh process: the forkserver imports torch,
+    # LeRobot and this package once (lfs_lerobot/workers.py), then each worker builds its simulator.
+    # bench/worker_start.py, idle (medians of 2): 2 tiny episodes took 9.5 s with 2 workers, 2.9 s in the
+    # calling process. A later start in the same process, the forkserver running, costs 0.4 s.
+    worker_start_s: float = 6.6
+    # Starting an evaluation's 2 parallel envs (LeRobot's AsyncVectorEnv, forked from the same server):
+    # the same bench, idle: 12 steps of the same env took 9.9 s with 2 envs, 1.0 s with 1 (0.7 s more than
+    # 1 env again, the server running: a study's later runs).
+    env_start_s: float = 8.9
     # Per run: lerobot-train's start-up and the evaluator's (two 6-step runs of a 2-episode 32 px dataset
     # through `lerobot study` here, on a loaded machine: 25 and 37 s in all).
     start_s: float = 30.0

@@ -25,6 +25,8 @@ from lerobot.envs.utils import close_envs
 from lerobot.policies.factory import make_policy, make_pre_post_processors
 from lerobot.scripts.lerobot_eval import eval_policy
 
+from lfs_lerobot.workers import forkserver_context
+
 
 def parallel_envs(episodes: int, env: dict[str, Any] | None = None, evaluations: int = 1) -> int:
     """Envs stepped in parallel worker processes: one per core, at most one per episode; given the env's
@@ -89,6 +91,8 @@ class Evaluator:
         self.episodes, self.seed, self.device = episodes, seed, device
         self.batch_size = batch_size or parallel_envs(episodes, env, evaluations)
         self.torch_threads = torch_threads or policy_threads(self.batch_size)
+        if self.batch_size > 1:
+            forkserver_context()  # LeRobot's AsyncVectorEnv forks its envs from this server
         self.envs = make_env(self.env_cfg, n_envs=self.batch_size, use_async_envs=self.batch_size > 1)
         (tasks,) = self.envs.values()  # our envs are one suite of one task
         (self.vec_env,) = tasks.values()

@@ -170,7 +170,8 @@ def test_same_settings_is_a_no_op(tiny_reacher_dataset):
 
 # A killed collection is stopped at a chosen point, not after a sleep: a hook of its script blocks
 # there and writes a marker file, and the test kills it once the marker is there. The script is a file:
-# the spawned workers of workers=2 import it as __mp_main__, hooks included (not its main block).
+# the forkserver of workers=2 imports it as __mp_main__ before it forks the workers, hooks included (not
+# its main block).
 COLLECT_THEN_STOP = """
 import os, pathlib, sys, threading
 sys.path.insert(0, {tests_dir!r})

@@ -34,11 +34,13 @@ def test_parallel_envs_give_each_seed_its_sequential_result(saved_policy, tmp_pa
 
     threads = torch.get_num_threads()
     per_seed = {}
-    # (envs, the policy's torch threads): the defaults, and one env with two threads (as before)
-    for batch_size, torch_threads in ((1, None), (2, None), (1, 2)):
+    # (envs, the policy's torch threads): the defaults, and one env with two threads (as before). The
+    # same envs serve several checkpoints, and results do not drift: two evaluations on each default
+    # (on 2 busy cores, two torch threads spin: one evaluation of that case takes seconds).
+    for batch_size, torch_threads, repeats in ((1, None, 2), (2, None, 2), (1, 2, 1)):
         with Evaluator(ENV, episodes=4, seed=1000, batch_size=batch_size, device="cpu",
                        torch_threads=torch_threads) as evaluator:
-            for repeat in range(2):  # the same envs serve several checkpoints: results do not drift
+            for repeat in range(repeats):
                 info = evaluator.evaluate(saved_policy, tmp_path / f"b{batch_size}-{repeat}")
                 per_seed[batch_size, torch_threads, repeat] = {e["seed"]: e["sum_reward"]
                                                                for e in info["per_episode"]}
@@ -61,3 +63,23 @@ def test_a_small_evaluation_steps_its_one_env_in_this_process(saved_policy, tmp_
         assert evaluator.batch_size == 1 and isinstance(evaluator.vec_env, gym.vector.SyncVectorEnv)
         info = evaluator.evaluate(saved_policy, tmp_path)
     assert [e["seed"] for e in info["per_episode"]] == [1000, 1001, 1002, 1003]
+
+
+def test_parallel_envs_fork_from_a_server_that_imported_this_package_but_not_the_simulator():
+    """The parallel envs' workers (and the collection's) are children of the forkserver, which imported
+    the envs' configs and the collection (torch and LeRobot with them) before it forked them, and not
+    the simulator's renderer, whose EGL display each worker opens for itself."""
+    import os
+
+    from lfs_lerobot.workers import forkserver_context
+
+    modules = ("lfs_lerobot.collect", "lfs_lerobot.envs.configuration_envs", "lerobot.envs.configs",
+               "dm_control.suite", "OpenGL.EGL")
+    with forkserver_context().Pool(1) as pool:
+        # eval, a builtin: unpickling the call imports nothing in the worker
+        parent, imported = pool.apply(eval, (f"(__import__('os').getppid(), [m in __import__('sys').modules "
+                                             f"for m in {modules!r}])",))
+    assert parent != os.getpid()  # forked from the server, not from this process
+    assert dict(zip(modules, imported, strict=True)) == {
+        "lfs_lerobot.collect": True, "lfs_lerobot.envs.configuration_envs": True,
+        "lerobot.envs.configs": True, "dm_control.suite": False, "OpenGL.EGL": False}

@@ -22,7 +22,9 @@ from browser import Browser, browser_binary, save
 from support import ctrl_c_enabled, reacher_plan
 
 pytestmark = pytest.mark.slow
-TIMEOUT_S = 45  # each wait; the whole test takes about 30-50 s on 2 busy cores
+# Each wait's bound on a hang, not a speed target: every wait returns on its event. Generous, since under
+# the full suite the command's imports alone took over 45 s (stop 43's CI) on 2 busy cores.
+TIMEOUT_S = 180
 # The viewer's own handle (index.html keeps it in a local variable): captured from the method its page
 # calls every second, has_panicked, once the viewer's script has loaded.
 HOOK = """(() => {
