@@ -18,8 +18,8 @@ LOADER = 1.16
 EVAL_SPEEDUP = 1.88
 START_S = 30.0
 COMPILE_S = 20.0
-WORKER_START_S = 7.7  # the collection's worker processes, started together
-ENV_START_S = 9.1  # an evaluation's asynchronous envs
+WORKER_START_S = 6.6  # the collection's worker processes, started together
+ENV_START_S = 8.9  # an evaluation's asynchronous envs
 MARGIN = 1.18  # training and evaluation, +18%
 RENDER = {("reacher_easy", 84, "fast"): 315.2, ("pen", 256, "default"): 16.5, ("pen", 84, "fast"): 225.3}
 
@@ -120,15 +120,15 @@ def test_the_collection_plan_is_rendering_and_writing(tmp_path):
 
 def test_the_default_collection_runs_in_process_below_the_frames_that_repay_the_workers_start_up():
     # One process at r frames/s against two at 2 x 1.05 r plus the workers' start-up: the two are faster
-    # once frames / r x (1 - 1 / 2.1) > 7.7 s, i.e. beyond 7.7 x 2.1 / 1.1 x r frames (writing is the same).
+    # once frames / r x (1 - 1 / 2.1) > 6.6 s, i.e. beyond 6.6 x 2.1 / 1.1 x r frames (writing is the same).
     rate = RENDER["reacher_easy", 84, "fast"]
-    crossover = WORKER_START_S * 2.1 / 1.1 * rate  # 4633.6 frames
+    crossover = WORKER_START_S * 2.1 / 1.1 * rate  # 3971.5 frames
     below, above = math.floor(crossover / 100), math.ceil(crossover / 100)  # episodes of 100 steps
 
     def workers(cores, episodes, length=100, cameras=1):
         return estimate.collect_workers(cores, episodes, length, cameras, "reacher_easy", 84, "fast")
 
-    assert (below, above) == (46, 47)
+    assert (below, above) == (39, 40)
     assert workers(2, below) == 1 and workers(2, above) == 2
     assert workers(2, 24, cameras=2) == 2  # 4800 frames: two cameras count twice
     assert workers(8, 500) == 8 and workers(8, 3, length=10_000) == 3  # one per core, at most one per episode
@@ -136,15 +136,15 @@ def test_the_default_collection_runs_in_process_below_the_frames_that_repay_the_
 
 
 def test_the_default_evaluation_steps_one_env_below_the_frames_that_repay_the_env_workers():
-    # the same arithmetic with the envs' start-up: 2 envs win beyond 9.1 x 2.1 / 1.1 x r rendered frames
+    # the same arithmetic with the envs' start-up: 2 envs win beyond 8.9 x 2.1 / 1.1 x r rendered frames
     rate = RENDER["pen", 84, "fast"]
-    crossover = ENV_START_S * 2.1 / 1.1 * rate  # 3914.1 frames: 39 episodes of pen's 100 steps
+    crossover = ENV_START_S * 2.1 / 1.1 * rate  # 3828.1 frames: 38 episodes of pen's 100 steps
 
     def envs(cores, episodes, length=100, cameras=1, evaluations=1):
         return estimate.eval_envs(cores, episodes, length, cameras, "pen", 84, "fast", evaluations)
 
-    assert math.floor(crossover / 100) == 39
-    assert envs(2, 39) == 1 and envs(2, 40) == 2
+    assert math.floor(crossover / 100) == 38
+    assert envs(2, 38) == 1 and envs(2, 39) == 2
     assert envs(2, 2) == 1  # a test's 2-episode evaluation: one env, no workers to start
     # table2_pen's run: the same envs serve its 6 evaluations of 25 episodes (15000 frames)
     assert envs(2, 25) == 1 and envs(2, 25, evaluations=6) == 2
