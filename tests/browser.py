@@ -85,8 +85,9 @@ class Browser:
         message, self._buffer = self._buffer.split(b"\0", 1)
         return json.loads(message)
 
-    def send(self, method: str, timeout: float = 30, **params) -> dict:
-        """One DevTools command; its result (events arriving meanwhile are dropped)."""
+    def send(self, method: str, timeout: float = 120, **params) -> dict:
+        """One DevTools command; its result (events arriving meanwhile are dropped). `timeout` bounds a hang
+        only: software WebGL on 2 busy cores can take many seconds to draw a frame."""
         self._next_id += 1
         message = {"id": self._next_id, "method": method, "params": params}
         if self._session:
