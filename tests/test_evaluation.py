@@ -83,3 +83,18 @@ def test_parallel_envs_fork_from_a_server_that_imported_this_package_but_not_the
     assert dict(zip(modules, imported, strict=True)) == {
         "lfs_lerobot.collect": True, "lfs_lerobot.envs.configuration_envs": True,
         "lerobot.envs.configs": True, "dm_control.suite": False, "OpenGL.EGL": False}
+
+
+def test_a_worker_starts_with_its_callers_environment_as_it_is_now(monkeypatch):
+    """Forked from the server, a worker inherits the server's environment: once the caller's changed
+    (a test's $HF_LEROBOT_HOME, say), the next worker comes from a server started anew."""
+    from lfs_lerobot.workers import forkserver_context
+
+    seen = []
+    for value in ("first", "second", "second"):
+        monkeypatch.setenv("LFS_WORKERS_TEST_MARK", value)
+        with forkserver_context().Pool(1) as pool:
+            seen.append(pool.apply(eval, ("(__import__('os').environ.get('LFS_WORKERS_TEST_MARK'), "
+                                          "__import__('os').getppid())",)))
+    assert [value for value, _ in seen] == ["first", "second", "second"]
+    assert seen[0][1] != seen[1][1] == seen[2][1]  # a new server for the new environment, then kept
