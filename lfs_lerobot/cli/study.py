@@ -1,4 +1,4 @@
-"""`lerobot study study=<preset> [output_dir=DIR] [seeds=1,2 epochs=N image_size=N device=D]
+"""`lerobot study study=<preset> [output_dir=DIR] [seeds=1,2 epochs=N image_size=N precision=P device=D]
 [launcher=local|local_jobs|slurm ...]`: policies x seeds on one dataset, as a table.
 
 Collects the dataset (if needed), trains every policy with every seed through `lerobot train`
@@ -31,12 +31,13 @@ earlier)`.
 The scale on the command line (`Overrides`, parsed once here): `seeds=` replaces the preset's seeds,
 `policies=` its policies entries (`policies=lfs_aug,timm:resnet18`: a benchmarked encoder beside LfS),
 `epochs=` its `train: epochs`, `image_size=` its `collect:` / `record:` image size (so another dataset
-variant), `device=` where the runs train and evaluate. A study with a scale override writes to its own
-folder by default, `runs/study-<preset>-epochs<N>-image_size<N>` (seeds, policies and device do not
-change a run, so they keep the folder: seeds=1,2 now and seeds=1,2,3,4,5 later train 3 more runs;
-policies=timm:resnet18 adds that encoder's runs beside the preset's); and every run records the
-settings it was trained with (`settings` in its protocol.json, and in its attempts file while it
-trains), so a folder's finished or interrupted run of other settings is refused, never reused
+variant), `precision=` its `train: precision` (fp32 on a CPU without bf16 instructions, where a bf16
+preset is emulated and slow), `device=` where the runs train and evaluate. A study with a scale override
+writes to its own folder by default, `runs/study-<preset>-epochs<N>-image_size<N>-<precision>` (seeds,
+policies and device do not change a run, so they keep the folder: seeds=1,2 now and seeds=1,2,3,4,5
+later train 3 more runs; policies=timm:resnet18 adds that encoder's runs beside the preset's); and every
+run records the settings it was trained with (`settings` in its protocol.json, and in its attempts file
+while it trains), so a folder's finished or interrupted run of other settings is refused, never reused
 (records from before `settings` existed are checked on their last evaluation's epoch). The overrides
 are written to `<study>/overrides.json` and into study.json, so `lerobot report` reads them back.
 
@@ -57,7 +58,7 @@ from pathlib import Path
 from typing import Any
 
 from lfs_lerobot.cli import collect, launch, record, train
-from lfs_lerobot.cli.args import BOOLEAN, WRITABLE_FOLDER, Command, Value, integer, one_of
+from lfs_lerobot.cli.args import BOOLEAN, PRECISIONS, WRITABLE_FOLDER, Command, Value, integer, one_of
 from lfs_lerobot.cli.entries import check_entries, entry_args, folder_of
 from lfs_lerobot.cli.resolve import ENV_OVERRIDES, default_root, resolve_dataset
 from lfs_lerobot.estimate import duration
@@ -84,6 +85,8 @@ COMMAND = Command(
         "epochs": "epochs of every run, instead of the preset's train: epochs (its own output folder)",
         "image_size": "frame side in pixels of the study's dataset, instead of the preset's collect: / "
                       "record: image_size (another dataset; its own output folder)",
+        "precision": "fp32 or bf16 for every run, instead of the preset's train: precision (its own output "
+                     "folder)",
         "launcher": "local (one run after another here, the default), local_jobs (a submitit job per run "
                     "on this machine) or slurm (a SLURM job per run through submitit)",
         "max_jobs": "jobs at once (local_jobs: default 2; slurm: the array's parallelism)",
@@ -103,6 +106,7 @@ COMMAND = Command(
             "seeds": Value("comma-separated distinct whole numbers >= 0", lambda text: _seeds(text)),
             "policies": Value("comma-separated policy presets or encoders (lfs_aug,timm:resnet18)",
                               lambda text: check_entries(None, _policies(text))),
+            "precision": one_of(*PRECISIONS),
             "launcher": one_of(*launch.LAUNCHERS), "max_jobs": integer(1), "wait": BOOLEAN,
             "slurm_partition": Value("a SLURM partition name", lambda text: _partition(text)),
             "slurm_gpus_per_node": integer(0), "slurm_cpus_per_task": integer(1),
@@ -144,7 +148,8 @@ def _partition(text: str) -> None:
 
 @dataclass(frozen=True)
 class Overrides:
-    """The study's scale on the command line: `seeds=`, `epochs=`, `image_size=`, and `policies=` (the
+    """The study's scale on the command line: `seeds=`, `epochs=`, `image_size=`, `precision=`, and
+    `policies=` (the
     entries to run instead of the preset's, e.g. `policies=lfs_aug,timm:resnet18`); device= stays a
     value of the runs, not of the study."""
 
@@ -152,13 +157,15 @@ class Overrides:
     epochs: int | None = None
     image_size: int | None = None
     policies: list[str] | None = None
+    precision: str | None = None
 
     @classmethod
     def of(cls, values: dict[str, str]) -> Overrides:
         return cls(seeds=_seeds(values["seeds"]) if "seeds" in values else None,
                    epochs=int(values["epochs"]) if "epochs" in values else None,
                    image_size=int(values["image_size"]) if "image_size" in values else None,
-                   policies=_policies(values["policies"]) if "policies" in values else None)
+                   policies=_policies(values["policies"]) if "policies" in values else None,
+                   precision=values.get("precision"))
 
     @classmethod
     def read(cls, record: dict[str, Any] | None) -> Overrides:
@@ -166,7 +173,8 @@ class Overrides:
 
     def record(self) -> dict[str, Any]:
         return {k: v for k, v in (("seeds", self.seeds), ("epochs", self.epochs),
-                                  ("image_size", self.image_size), ("policies", self.policies))
+                                  ("image_size", self.image_size), ("policies", self.policies),
+                                  ("precision", self.precision))
                 if v is not None}
 
     def apply(self, study: dict) -> dict:
@@ -178,6 +186,8 @@ class Overrides:
             study["policies"] = list(self.policies)
         if self.epochs is not None:
             study["train"] = {**study.get("train", {}), "epochs": self.epochs}
+        if self.precision is not None:
+            study["train"] = {**study.get("train", {}), "precision": self.precision}
         if self.image_size is not None:
             section = "record" if "record" in study else "collect"
             study[section] = {**study.get(section, {}), "image_size": self.image_size}
@@ -192,6 +202,8 @@ class Overrides:
             suffix += f"-epochs{self.epochs}"
         if self.image_size is not None and self.image_size != section.get("image_size"):
             suffix += f"-image_size{self.image_size}"
+        if self.precision is not None and self.precision != preset.get("train", {}).get("precision", "fp32"):
+            suffix += f"-{self.precision}"
         return suffix
 
 

@@ -1,6 +1,6 @@
-"""`lerobot study`'s scale on the command line (seeds=, epochs=, image_size=), the reuse check that keeps
-runs of other settings out of a study, the paper-scale presets, and the launcher's bookkeeping (locks,
-job markers, the SLURM submission through fake SLURM commands): nothing here trains."""
+"""`lerobot study`'s scale on the command line (seeds=, epochs=, image_size=, precision=), the reuse check
+that keeps runs of other settings out of a study, the paper-scale presets, and the launcher's bookkeeping
+(locks, job markers, the SLURM submission through fake SLURM commands): nothing here trains."""
 
 from __future__ import annotations
 
@@ -65,6 +65,23 @@ def test_overrides_set_the_seeds_epochs_and_image_size_and_name_the_folder():
     # the dataset variant follows: the runs train on the 128 px collection
     (spec, *_) = plan_runs(study, Path("out"), datasets_of(study, {}), {}, [])
     assert spec.args["image_size"] == "128" and spec.args["epochs"] == "30" and spec.seed == 4
+
+
+def test_a_precision_override_sets_every_run_and_names_the_folder_where_it_differs():
+    pen = load_preset("study", "pen_256px")  # a bf16 preset, on a CPU without bf16: precision=fp32
+    assert pen["train"]["precision"] == "bf16"
+    fp32 = Overrides.of({"precision": "fp32"})
+    assert default_output_dir("pen_256px", pen, fp32) == Path("runs/study-pen_256px-fp32")
+    assert default_output_dir("pen_256px", pen, Overrides.of({"precision": "bf16"})) == \
+        Path("runs/study-pen_256px")  # the preset's own precision: its folder
+    specs = plan_runs(fp32.apply(pen), Path("out"), datasets_of(fp32.apply(pen), {}), {}, [])
+    assert {s.args["precision"] for s in specs} == {"fp32"} and len(specs) == 6
+    assert pen["train"]["precision"] == "bf16"  # the preset is untouched
+    reacher = load_preset("study", "table2_reacher")  # fp32 by default (no precision key)
+    assert default_output_dir("table2_reacher", reacher, fp32) == Path("runs/study-table2_reacher")
+    assert default_output_dir("table2_reacher", reacher, Overrides.of({"precision": "bf16"})) == \
+        Path("runs/study-table2_reacher-bf16")
+    assert Overrides.read(json.loads(json.dumps(fp32.record()))) == fp32  # overrides.json
 
 
 def test_a_policies_override_runs_those_entries_in_the_study_folder_and_is_recorded():
