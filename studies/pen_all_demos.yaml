@@ -1,0 +1,31 @@
+# Pen with every expert episode kept, beside table2_pen (the expert's successes only): does random
+# shift pay when the demonstrations include the expert's failures?
+description: "Pen, all demos: lfs vs lfs_aug on Adroit pen, 100 DAPG episodes successes and failures alike, 84 px"
+# Why: table2_pen keeps only the DAPG expert's successful episodes (`keep_only_successful`, about 64%
+# of its seeds), on the belief that the paper's demonstrations are successes. PVR's generation script
+# is not public (../shared/reference/paper-protocol-and-envs.md, section 3), so its 100 demos may be
+# the expert's first 100 rollouts, failures included. Near-miss episodes are harder to imitate, so lfs
+# without augmentation may overfit them more; the issue lists this as a candidate difference. Everything
+# else is table2_pen's (84 px, fast rendering, near view, 30 epochs evaluated every 5 on 25 episodes,
+# fp32), one seed first: the issue's "one small, pre-registered run".
+# Its dataset differs only in keep_only_successful, which the dataset folder's name does not carry, so
+# it needs its own folder:
+#   lerobot study study=pen_all_demos root=$HF_LEROBOT_HOME/lfs/adroit_pen-image_size84-fast-all_demos
+# Pre-registered reading (2026-12-24, before the runs), the far view's rule: the near view's seed 1 on
+# successes only gives lfs_aug - lfs = -13.4 points; one seed's difference of two top-3 means at 25
+# episodes has a standard deviation of about 6.7 points. Keeping failures is named a cause if its
+# lfs_aug - lfs is above +13.4 (two SDs above 0), and then seeds 2-3 follow; below -13.4 it is ruled
+# out; in between it is undecided at one seed.
+scale: "84 px, 100 demos (successes and failures), 30 epochs (evaluated every 5, 25 episodes, top-3 mean), 1 seed"
+dataset: adroit_pen
+collect:
+  episodes: 100
+  image_size: 84
+  render_quality: fast
+  keep_only_successful: false
+train:
+  epochs: 30
+  eval_every_epochs: 5
+  eval_episodes: 25
+policies: [lfs, lfs_aug]
+seeds: [1]
