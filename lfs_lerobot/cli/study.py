@@ -52,6 +52,7 @@ import json
 import shlex
 import shutil
 import statistics
+import sys
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -696,6 +697,26 @@ def execute(spec: RunSpec) -> dict | None:
         lock.release()
 
 
+def warn_emulated_bf16(name: str, preset: dict, study: dict, overrides: Overrides,
+                       values: dict[str, str]) -> None:
+    """One line before a bf16 study trains on a CPU that emulates bf16 (every run then several times
+    slower than in fp32, docs/performance.md), naming the override that avoids it and where it writes."""
+    if str(study.get("train", {}).get("precision", "fp32")) != "bf16":
+        return
+    device = values.get("device")
+    if device is None:
+        import torch
+
+        device = "cuda" if torch.cuda.is_available() else "cpu"
+    if device != "cpu" or train.cpu_has_bf16():
+        return
+    where = "" if "output_dir" in values else \
+        f", in {default_output_dir(name, preset, replace(overrides, precision='fp32'))}"
+    print(f"warning: study {name} trains in bf16 on a CPU without bf16 instructions (neither AVX512-BF16 "
+          f"nor AMX), where autocast emulates bf16, several times slower than fp32 (docs/performance.md); "
+          f"`precision=fp32` trains its runs in fp32{where}", file=sys.stderr, flush=True)
+
+
 def run(values: dict[str, str], passthrough: list[str]) -> int:
     name = values["study"]
     preset = load_preset("study", name)
@@ -708,6 +729,7 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
     data = datasets_of(study, values)
     specs = plan_runs(study, output_dir, data, values, passthrough)
     check_reuse(specs, output_dir)  # before anything is collected or trained
+    warn_emulated_bf16(name, preset, study, overrides, values)
     output_dir.mkdir(parents=True, exist_ok=True)
     (output_dir / OVERRIDES_FILE).unlink(missing_ok=True)
     if overrides.record():

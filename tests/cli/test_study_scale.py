@@ -226,3 +226,40 @@ def test_report_reads_a_study_json_with_overrides_as_the_presets(tmp_path):
     check_record_of("table2_reacher", preset, record, tmp_path / "study.json")
     with pytest.raises(PresetError, match="is not a record of study"):  # the record without overrides
         check_record_of("table2_reacher", preset, {"study": record["study"]}, tmp_path / "study.json")
+
+
+def test_cpu_has_bf16_agrees_with_the_kernels_cpu_flags():
+    from lfs_lerobot.cli.train import cpu_has_bf16
+
+    info = Path("/proc/cpuinfo")
+    if not info.is_file():
+        pytest.skip("no /proc/cpuinfo (not Linux)")
+    flags = set(next(line for line in info.read_text().splitlines() if line.startswith("flags")).split())
+    assert cpu_has_bf16() == bool({"avx512_bf16", "amx_bf16", "amx_tile"} & flags)
+
+
+@pytest.mark.parametrize(("name", "values", "native", "warned"), [
+    ("pen_256px", {}, False, True),                        # a bf16 preset where bf16 is emulated
+    ("pen_256px", {"output_dir": "elsewhere"}, False, True),
+    ("pen_256px", {"precision": "fp32"}, False, False),    # the way out the warning names
+    ("pen_256px", {}, True, False),                        # a CPU with bf16 instructions
+    ("pen_256px", {"device": "cuda"}, False, False),
+    ("table2_reacher", {}, False, False),                  # an fp32 preset
+])
+def test_a_bf16_study_on_a_cpu_that_emulates_bf16_says_how_to_train_in_fp32(name, values, native, warned,
+                                                                            monkeypatch, capsys):
+    from lfs_lerobot.cli import study as study_cli
+
+    monkeypatch.setattr(study_cli.train, "cpu_has_bf16", lambda: native)  # the CPU's instruction set
+    preset = load_preset("study", name)
+    overrides = Overrides.of(values)
+    study_cli.warn_emulated_bf16(name, preset, overrides.apply(preset), overrides, values)
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    if not warned:
+        assert captured.err == ""
+        return
+    (line,) = captured.err.splitlines()
+    assert line.startswith("warning: study pen_256px trains in bf16 on a CPU without bf16 instructions")
+    folder = "" if "output_dir" in values else ", in runs/study-pen_256px-fp32"
+    assert line.endswith(f"`precision=fp32` trains its runs in fp32{folder}")
