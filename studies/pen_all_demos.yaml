@@ -16,6 +16,11 @@ description: "Pen, all demos: lfs vs lfs_aug on Adroit pen, 100 DAPG episodes su
 # episodes has a standard deviation of about 6.7 points. Keeping failures is named a cause if its
 # lfs_aug - lfs is above +13.4 (two SDs above 0), and then seeds 2-3 follow; below -13.4 it is ruled
 # out; in between it is undecided at one seed.
+# Seed 1 (2026-12-24): lfs 46.7%, lfs_aug 42.7%, -4.0: undecided (successes only, the same seed: 54.7%,
+# 41.3%, -13.4). Second reading, registered after seed 1 and before seeds 2-3 (`seeds=1,2,3` on the
+# command line), the far view's: keeping failures explains the reversal if lfs_aug - lfs over 3 seeds is
+# above 0 with a 95% Welch interval above 0; it is ruled out if that interval lies below 0; otherwise
+# undecided at 3 seeds, with each policy's change from table2_pen (all minus successes only) beside it.
 scale: "84 px, 100 demos (successes and failures), 30 epochs (evaluated every 5, 25 episodes, top-3 mean), 1 seed"
 dataset: adroit_pen
 collect:
