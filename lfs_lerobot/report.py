@@ -105,14 +105,16 @@ def fmt_interval(mean: float, low: float, high: float, digits: int = 1) -> str:
 
 
 def scale_label(settings: dict[str, Any]) -> str:
-    """A study's training length, resolution, camera and precision, as its Table 2 row is labelled:
-    "30 ep, 84 px", "6 ep, 84 px, bf16", "30 ep, 84 px, vil_camera" (empty where the settings name none)."""
+    """A study's training length, resolution, camera, precision and demonstrations, as its Table 2 row is
+    labelled: "30 ep, 84 px", "6 ep, 84 px, bf16", "30 ep, 84 px, vil_camera", "30 ep, 84 px, all demos"
+    (the expert's failures kept: `keep_only_successful: false`); empty where the settings name none."""
     train = settings.get("train", {})
     collect = settings.get("collect") or settings.get("record") or {}  # record: the xArm twin's data
     parts = [f"{train['epochs']} ep" if "epochs" in train else "",
              f"{collect['image_size']} px" if "image_size" in collect else "",
              str(train.get("camera", "")),  # unnamed: the dataset's first camera
-             str(train["precision"]) if train.get("precision", "fp32") != "fp32" else ""]
+             str(train["precision"]) if train.get("precision", "fp32") != "fp32" else "",
+             "all demos" if collect.get("keep_only_successful") is False else ""]
     return ", ".join(p for p in parts if p)
 
 
@@ -187,8 +189,9 @@ def table(rows: list[dict[str, Any]], scale_note: str) -> str:
         "lfs_aug - lfs: "
         "difference of the means with Welch's t interval (`scipy.stats.ttest_ind`, unequal variances). "
         "Paper columns: Table 2 of the paper (100 demos, 100 epochs, 5 seeds, GPU; 256 px, crop 224). "
-        "Scale: each row's training epochs, image side, camera (the dataset's first unless named) and "
-        "precision (fp32 unless named). "
+        "Scale: each row's training epochs, image side, camera (the dataset's first unless named), "
+        "precision (fp32 unless named) and demonstrations (the expert's successes only where it has "
+        "them, unless \"all demos\"). "
         f"This table: {scale_note}",
     ]
     return "\n".join(lines + _between_scales(rows) + _other_policies(rows))

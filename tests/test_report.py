@@ -265,6 +265,20 @@ def test_a_study_on_another_camera_is_its_own_row_labelled_by_the_camera(tmp_pat
     assert rows[:2] == [["| adroit_pen", "30 ep, 84 px"], ["| adroit_pen", "30 ep, 84 px, vil_camera"]]
 
 
+def test_a_study_that_keeps_the_experts_failures_is_its_own_row_labelled_so(tmp_path):
+    successes = at_scale(PEN, 30, 84)
+    every = at_scale(study("adroit_pen", "success", lfs=[0.4, 0.5, 0.45], aug=[0.4, 0.4, 0.5], oracle=0.64),
+                     30, 84)
+    every["study"]["collect"]["keep_only_successful"] = False
+    kept = at_scale(PEN, 30, 84)
+    kept["study"]["collect"]["keep_only_successful"] = True  # named, but the presets' default: no label
+    text = write_report([successes, every, kept], tmp_path, "demos", "lerobot report studies=x",
+                        "demos").read_text()
+    rows = [line.split(" | ")[:2] for line in text.splitlines() if line.startswith("| adroit")]
+    assert rows[:3] == [["| adroit_pen", "30 ep, 84 px"], ["| adroit_pen", "30 ep, 84 px, all demos"],
+                        ["| adroit_pen", "30 ep, 84 px"]]
+
+
 def test_the_report_names_the_simulator_and_flags_rows_made_under_different_ones(tmp_path):
     def under(record: dict, mujoco: str, dm_control: str) -> dict:
         versions = {"mujoco": mujoco, "dm_control": dm_control, "torch": "2.11.0"}
