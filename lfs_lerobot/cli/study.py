@@ -150,9 +150,8 @@ def _partition(text: str) -> None:
 @dataclass(frozen=True)
 class Overrides:
     """The study's scale on the command line: `seeds=`, `epochs=`, `image_size=`, `precision=`, and
-    `policies=` (the
-    entries to run instead of the preset's, e.g. `policies=lfs_aug,timm:resnet18`); device= stays a
-    value of the runs, not of the study."""
+    `policies=` (the entries to run instead of the preset's, e.g. `policies=lfs_aug,timm:resnet18`);
+    device= stays a value of the runs, not of the study."""
 
     seeds: list[int] | None = None
     epochs: int | None = None
@@ -187,8 +186,8 @@ class Overrides:
             study["policies"] = list(self.policies)
         if self.epochs is not None:
             study["train"] = {**study.get("train", {}), "epochs": self.epochs}
-        if self.precision is not None:
-            study["train"] = {**study.get("train", {}), "precision": self.precision}
+        if self.precision is not None and self.precision != study.get("train", {}).get("precision", "fp32"):
+            study["train"] = {**study.get("train", {}), "precision": self.precision}  # fp32: the default
         if self.image_size is not None:
             section = "record" if "record" in study else "collect"
             study[section] = {**study.get(section, {}), "image_size": self.image_size}

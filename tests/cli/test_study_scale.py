@@ -82,6 +82,11 @@ def test_a_precision_override_sets_every_run_and_names_the_folder_where_it_diffe
     assert default_output_dir("table2_reacher", reacher, Overrides.of({"precision": "bf16"})) == \
         Path("runs/study-table2_reacher-bf16")
     assert Overrides.read(json.loads(json.dumps(fp32.record()))) == fp32  # overrides.json
+    # fp32 on an fp32 preset changes no run: its committed records (settings without precision) are reused
+    walk = fp32.apply(load_preset("study", "table2_walker_walk"))
+    assert "precision" not in walk["train"]
+    folder = RECORDS / "study-table2_walker_walk"
+    check_reuse(plan_runs(walk, folder, datasets_of(walk, {}), {}, []), folder)
 
 
 def test_a_policies_override_runs_those_entries_in_the_study_folder_and_is_recorded():
