@@ -237,8 +237,9 @@ def test_cpu_has_bf16_agrees_with_the_kernels_cpu_flags():
     from lfs_lerobot.cli.train import cpu_has_bf16
 
     info = Path("/proc/cpuinfo")
-    if not info.is_file():
-        pytest.skip("no /proc/cpuinfo (not Linux)")
+    if not info.is_file():  # CI runs on Linux: there the flags must be read, never skipped
+        (pytest.fail if os.environ.get("CI", "").lower() in ("true", "1") else pytest.skip)(
+            "no /proc/cpuinfo (not Linux)")
     flags = set(next(line for line in info.read_text().splitlines() if line.startswith("flags")).split())
     assert cpu_has_bf16() == bool({"avx512_bf16", "amx_bf16", "amx_tile"} & flags)
 
