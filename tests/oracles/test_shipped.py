@@ -75,9 +75,9 @@ def test_a_tampered_shipped_actor_is_refused_with_what_to_do(shipped_folder):
 
 def test_the_package_manifest_matches_its_files_and_the_presets(monkeypatch):
     """The package ships walker_stand's, walker_walk's and cheetah_run's actors at least; every listed
-    actor's bytes hash to its recorded sha256, its return over 100 evaluation episodes reaches the task's DDPG expert, its
-    settings are those its dataset preset gives SacOracle at the code's version, and that preset's
-    oracle is served from the shipped file, never trained."""
+    actor's bytes hash to its recorded sha256, its return over 100 evaluation episodes reaches the task's
+    DDPG expert, its settings are those its dataset preset gives SacOracle at the code's version, and
+    that preset's oracle is served from the shipped file, never trained."""
     manifest_path = shipped.ACTORS_DIR / shipped.MANIFEST
     assert manifest_path.is_file(), f"the package ships no {manifest_path}"
     entries = json.loads(manifest_path.read_text())
