@@ -21,7 +21,10 @@ description: "Pen, all demos: lfs vs lfs_aug on Adroit pen, 100 DAPG episodes su
 # command line), the far view's: keeping failures explains the reversal if lfs_aug - lfs over 3 seeds is
 # above 0 with a 95% Welch interval above 0; it is ruled out if that interval lies below 0; otherwise
 # undecided at 3 seeds, with each policy's change from table2_pen (all minus successes only) beside it.
-scale: "84 px, 100 demos (successes and failures), 30 epochs (evaluated every 5, 25 episodes, top-3 mean), 1 seed"
+# Result (3 seeds, docs/results/pen_candidates.md): lfs 46.7, 53.3, 42.7%; lfs_aug 42.7, 46.7, 49.3%;
+# lfs_aug - lfs = -1.3 [-12.3, 9.7]: undecided at 3 seeds. Against table2_pen: lfs -4.0 [-15.0, 7.0],
+# lfs_aug +3.6 [-3.7, 10.8], both intervals across 0.
+scale: "84 px, 100 demos (successes and failures), 30 epochs (evaluated every 5, 25 episodes, top-3 mean), 3 seeds"
 dataset: adroit_pen
 collect:
   episodes: 100
@@ -33,4 +36,4 @@ train:
   eval_every_epochs: 5
   eval_episodes: 25
 policies: [lfs, lfs_aug]
-seeds: [1]
+seeds: [1, 2, 3]
