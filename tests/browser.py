@@ -19,7 +19,7 @@ import tempfile
 import time
 from pathlib import Path
 
-import pytest
+from support import skip_or_fail_under_ci
 
 BINARY = "chromium-headless-shell"
 NO_NETWORK = [
@@ -38,9 +38,7 @@ def browser_binary() -> str:
         return found
     message = (f"{BINARY} is not installed (Debian: `apt-get install {BINARY}`; scripts/setup.sh installs it "
                "where the distribution has it).")
-    if os.environ.get("CI", "").lower() in ("true", "1"):
-        pytest.fail(message)
-    pytest.skip(message)
+    skip_or_fail_under_ci(message)
 
 
 class Browser:

@@ -30,8 +30,14 @@ def dapg_file(task: str) -> Path:
     for folder in folders:
         if (folder / f"{task}-v0.pickle").is_file():
             return folder / f"{task}-v0.pickle"
-    message = (f"The DAPG {task} expert ({task}-v0.pickle) is in none of {', '.join(map(str, folders))}: "
-               f"set {DAPG_DIR_ENV}=<folder with the hand_dapg policy files>.")
+    skip_or_fail_under_ci(f"The DAPG {task} expert ({task}-v0.pickle) is in none of "
+                          f"{', '.join(map(str, folders))}: set {DAPG_DIR_ENV}=<folder with the hand_dapg "
+                          "policy files>.")
+
+
+def skip_or_fail_under_ci(message: str) -> None:
+    """Skip the test for a missing prerequisite, except under CI=true, where it fails: what CI provides
+    must never go untested there."""
     if os.environ.get("CI", "").lower() in ("true", "1"):
         pytest.fail(message)
     pytest.skip(message)

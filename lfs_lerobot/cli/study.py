@@ -59,7 +59,16 @@ from pathlib import Path
 from typing import Any
 
 from lfs_lerobot.cli import collect, launch, record, train
-from lfs_lerobot.cli.args import BOOLEAN, PRECISIONS, WRITABLE_FOLDER, Command, Value, integer, one_of
+from lfs_lerobot.cli.args import (
+    BOOLEAN,
+    DEFAULT_PRECISION,
+    PRECISIONS,
+    WRITABLE_FOLDER,
+    Command,
+    Value,
+    integer,
+    one_of,
+)
 from lfs_lerobot.cli.entries import check_entries, entry_args, folder_of
 from lfs_lerobot.cli.resolve import ENV_OVERRIDES, default_root, resolve_dataset
 from lfs_lerobot.estimate import duration
@@ -186,8 +195,8 @@ class Overrides:
             study["policies"] = list(self.policies)
         if self.epochs is not None:
             study["train"] = {**study.get("train", {}), "epochs": self.epochs}
-        if self.precision is not None and self.precision != study.get("train", {}).get("precision", "fp32"):
-            study["train"] = {**study.get("train", {}), "precision": self.precision}  # fp32: the default
+        if self.precision is not None and self.precision != precision_of(study):  # the default stays unset
+            study["train"] = {**study.get("train", {}), "precision": self.precision}
         if self.image_size is not None:
             section = "record" if "record" in study else "collect"
             study[section] = {**study.get(section, {}), "image_size": self.image_size}
@@ -202,9 +211,14 @@ class Overrides:
             suffix += f"-epochs{self.epochs}"
         if self.image_size is not None and self.image_size != section.get("image_size"):
             suffix += f"-image_size{self.image_size}"
-        if self.precision is not None and self.precision != preset.get("train", {}).get("precision", "fp32"):
+        if self.precision is not None and self.precision != precision_of(preset):
             suffix += f"-{self.precision}"
         return suffix
+
+
+def precision_of(study: dict) -> str:
+    """The precision a study's runs train in: its `train: precision`, else the default."""
+    return str(study.get("train", {}).get("precision", DEFAULT_PRECISION))
 
 
 OVERRIDES_FILE = "overrides.json"
@@ -700,7 +714,7 @@ def warn_emulated_bf16(name: str, preset: dict, study: dict, overrides: Override
                        values: dict[str, str]) -> None:
     """One line before a bf16 study trains on a CPU that emulates bf16 (every run then several times
     slower than in fp32, docs/performance.md), naming the override that avoids it and where it writes."""
-    if str(study.get("train", {}).get("precision", "fp32")) != "bf16":
+    if precision_of(study) != "bf16":
         return
     device = values.get("device")
     if device is None:

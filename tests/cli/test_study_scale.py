@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from support import skip_or_fail_under_ci
 
 from lfs_lerobot.cli import launch, main
 from lfs_lerobot.cli.report import check_record_of
@@ -238,8 +239,7 @@ def test_cpu_has_bf16_agrees_with_the_kernels_cpu_flags():
 
     info = Path("/proc/cpuinfo")
     if not info.is_file():  # CI runs on Linux: there the flags must be read, never skipped
-        (pytest.fail if os.environ.get("CI", "").lower() in ("true", "1") else pytest.skip)(
-            "no /proc/cpuinfo (not Linux)")
+        skip_or_fail_under_ci("no /proc/cpuinfo (not Linux)")
     flags = set(next(line for line in info.read_text().splitlines() if line.startswith("flags")).split())
     assert cpu_has_bf16() == bool({"avx512_bf16", "amx_bf16", "amx_tile"} & flags)
 
