@@ -69,3 +69,11 @@ def _read(path: Path) -> dict[str, Any]:
 def load_preset(kind: str, name: str) -> dict[str, Any]:
     """The preset as a fresh nested dict (callers may modify it)."""
     return yaml.safe_load(yaml.safe_dump(_load(kind, name)))
+
+
+DEFAULT_PRECISION = "fp32"  # a run's precision where no preset or key names one
+
+
+def precision_of(study: dict[str, Any]) -> str:
+    """The precision a study's runs train in: its `train: precision`, else the default."""
+    return str(study.get("train", {}).get("precision", DEFAULT_PRECISION))

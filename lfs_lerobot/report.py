@@ -25,6 +25,8 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
+from lfs_lerobot.presets import DEFAULT_PRECISION, precision_of
+
 # The paper's Table 2 (BC; LfS without and with random-shift augmentation; 100 demos in simulation,
 # 10 / 20 on the robot; top-3 of evaluations every 2 epochs over 100 epochs; 5 seeds).
 PAPER_TABLE2 = {
@@ -113,7 +115,7 @@ def scale_label(settings: dict[str, Any]) -> str:
     parts = [f"{train['epochs']} ep" if "epochs" in train else "",
              f"{collect['image_size']} px" if "image_size" in collect else "",
              str(train.get("camera", "")),  # unnamed: the dataset's first camera
-             str(train["precision"]) if train.get("precision", "fp32") != "fp32" else "",
+             precision if (precision := precision_of(settings)) != DEFAULT_PRECISION else "",
              "all demos" if collect.get("keep_only_successful") is False else ""]
     return ", ".join(p for p in parts if p)
 

@@ -15,10 +15,10 @@ scale: "256 px, 100 demos, 30 epochs (evaluated every 5, 25 episodes, top-3 mean
 # `lerobot study study=pen_256px precision=fp32 seeds=2,3` (runs/study-pen_256px-fp32; seed 1 in fp32 to
 # follow as budget allows). That machine was lost before any fp32 run finished (none was recorded); the
 # next one (2026-12-24, AMD EPYC with avx512_bf16) runs them as the preset says, in bf16 like seed 1:
-# `lerobot study study=pen_256px seeds=2,3`. Reading: resolution explains the reversal if lfs_aug - lfs over seeds 1-3
-# (seed 1 in bf16, pooled: the precision study found the two equivalent) is above 0 with a 95% Welch
-# interval above 0; it is ruled out if that interval lies below 0; otherwise undecided at 3 seeds, and
-# the 256 px minus 84 px gap of the two policies is reported beside it.
+# `lerobot study study=pen_256px seeds=2,3`. Reading: resolution explains the reversal if lfs_aug - lfs
+# over seeds 1-3 (seed 1 in bf16, pooled: the precision study found the two equivalent) is above 0 with
+# a 95% Welch interval above 0; it is ruled out if that interval lies below 0; otherwise undecided at 3
+# seeds, and the 256 px minus 84 px gap of the two policies is reported beside it.
 dataset: adroit_pen
 collect:
   episodes: 100

@@ -332,7 +332,6 @@ def as_bool(values: dict[str, str], key: str, default: bool) -> bool:
 
 
 PRECISIONS = {"fp32": False, "bf16": True}  # precision= -> LeRobot's use_amp (bf16 autocast on CPU)
-DEFAULT_PRECISION = "fp32"  # a run's precision where no preset or key names one
 
 
 def as_precision(values: dict[str, str], key: str, default: bool | None = None) -> bool | None:

@@ -59,20 +59,11 @@ from pathlib import Path
 from typing import Any
 
 from lfs_lerobot.cli import collect, launch, record, train
-from lfs_lerobot.cli.args import (
-    BOOLEAN,
-    DEFAULT_PRECISION,
-    PRECISIONS,
-    WRITABLE_FOLDER,
-    Command,
-    Value,
-    integer,
-    one_of,
-)
+from lfs_lerobot.cli.args import BOOLEAN, PRECISIONS, WRITABLE_FOLDER, Command, Value, integer, one_of
 from lfs_lerobot.cli.entries import check_entries, entry_args, folder_of
 from lfs_lerobot.cli.resolve import ENV_OVERRIDES, default_root, resolve_dataset
 from lfs_lerobot.estimate import duration
-from lfs_lerobot.presets import PresetError, UserError, load_preset
+from lfs_lerobot.presets import PresetError, UserError, load_preset, precision_of
 from lfs_lerobot.protocol import FIRST_EVAL_SEED, TOP_K, ProtocolConfig, evaluate_in_domain
 from lfs_lerobot.provenance import dataset_record, versions
 from lfs_lerobot.report import metric_scale
@@ -214,11 +205,6 @@ class Overrides:
         if self.precision is not None and self.precision != precision_of(preset):
             suffix += f"-{self.precision}"
         return suffix
-
-
-def precision_of(study: dict) -> str:
-    """The precision a study's runs train in: its `train: precision`, else the default."""
-    return str(study.get("train", {}).get("precision", DEFAULT_PRECISION))
 
 
 OVERRIDES_FILE = "overrides.json"
