@@ -4,9 +4,9 @@ description: "Pen at 256 px: lfs vs lfs_aug on Adroit pen, 100 DAPG demos, the p
 # run at 100 epochs stayed flat (45%). The paper trains at 256 px (crop 224), where a ConvNet without
 # augmentation has nine times the pixels to overfit 100 demos and the shift (12 px) regularizes it;
 # pen's in-hand orientation is a few pixels at 84. Everything else is table2_pen's (30 epochs,
-# evaluated every 5 on 25 episodes, fast rendering, 3 seeds), so the two studies differ in resolution
+# evaluated every 5 on 25 episodes, fast rendering, seeds 1-3; 4-5 below), so the studies differ in resolution
 # and precision (table2_pen's runs predate the bf16 measurement).
-scale: "256 px, 100 demos, 30 epochs (evaluated every 5, 25 episodes, top-3 mean), 3 seeds, bf16"
+scale: "256 px, 100 demos, 30 epochs (evaluated every 5, 25 episodes, top-3 mean), 5 seeds, bf16"
 # Precision: bf16, adopted by measurement (docs/results/precision_cpu.md: on table2_reacher's runs both
 # policies' bf16 means lie inside their fp32 95% intervals and the bf16 - fp32 intervals include 0;
 # a run takes 9 min instead of 16). On a CPU without bf16 instructions, precision=fp32 is faster.
@@ -19,6 +19,10 @@ scale: "256 px, 100 demos, 30 epochs (evaluated every 5, 25 episodes, top-3 mean
 # over seeds 1-3 (seed 1 in bf16, pooled: the precision study found the two equivalent) is above 0 with
 # a 95% Welch interval above 0; it is ruled out if that interval lies below 0; otherwise undecided at 3
 # seeds, and the 256 px minus 84 px gap of the two policies is reported beside it.
+# Seeds 4-5 (registered 2026-12-24, after the 3-seed reading came out undecided at -9.8 [-22.8, 3.2] and
+# before any seed-4 or seed-5 run): the paper's 5 seeds, `lerobot study study=pen_256px seeds=4,5`, in
+# bf16. The reading above is applied once more to seeds 1-5; a second look at the same question, so an
+# interval that only just excludes 0 at 5 seeds is reported as such (no correction for the two looks).
 dataset: adroit_pen
 collect:
   episodes: 100
@@ -30,4 +34,4 @@ train:
   eval_episodes: 25
   precision: bf16
 policies: [lfs, lfs_aug]
-seeds: [1, 2, 3]
+seeds: [1, 2, 3, 4, 5]
