@@ -76,7 +76,7 @@ def test_a_precision_override_sets_every_run_and_names_the_folder_where_it_diffe
     assert default_output_dir("pen_256px", pen, Overrides.of({"precision": "bf16"})) == \
         Path("runs/study-pen_256px")  # the preset's own precision: its folder
     specs = plan_runs(fp32.apply(pen), Path("out"), datasets_of(fp32.apply(pen), {}), {}, [])
-    assert {s.args["precision"] for s in specs} == {"fp32"} and len(specs) == 6
+    assert {s.args["precision"] for s in specs} == {"fp32"} and len(specs) == 2 * len(pen["seeds"])
     assert pen["train"]["precision"] == "bf16"  # the preset is untouched
     reacher = load_preset("study", "table2_reacher")  # fp32 by default (no precision key)
     assert default_output_dir("table2_reacher", reacher, fp32) == Path("runs/study-table2_reacher")
@@ -132,12 +132,15 @@ def test_a_recorded_setting_that_differs_is_named(tmp_path):
 def test_a_study_at_another_scale_in_a_used_folder_stops_before_collecting(tmp_path, capsys):
     folder = tmp_path / "study"
     shutil.copytree(RECORDS / "study-table2_reacher", folder)
+    overrides = folder / "overrides.json"  # the committed study's own (its policies), left as it was
+    before = overrides.read_bytes() if overrides.exists() else None
     code = main(["study", "study=table2_reacher", f"output_dir={folder}", "epochs=30",
                  f"root={tmp_path / 'data'}"])
     err = capsys.readouterr().err.strip()
     assert code == 2 and len(err.splitlines()) == 1, err
     assert "trained with other settings" in err and "epochs about 6.02 (now 30)" in err
-    assert not (tmp_path / "data").exists() and not (folder / "overrides.json").exists()
+    assert not (tmp_path / "data").exists()
+    assert (overrides.read_bytes() if overrides.exists() else None) == before
 
 
 @pytest.mark.parametrize(("args", "start"), [
