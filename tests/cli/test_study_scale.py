@@ -133,14 +133,14 @@ def test_a_study_at_another_scale_in_a_used_folder_stops_before_collecting(tmp_p
     folder = tmp_path / "study"
     shutil.copytree(RECORDS / "study-table2_reacher", folder)
     overrides = folder / "overrides.json"  # the committed study's own (its policies), left as it was
-    before = overrides.read_bytes() if overrides.exists() else None
+    before = overrides.read_bytes()
     code = main(["study", "study=table2_reacher", f"output_dir={folder}", "epochs=30",
                  f"root={tmp_path / 'data'}"])
     err = capsys.readouterr().err.strip()
     assert code == 2 and len(err.splitlines()) == 1, err
     assert "trained with other settings" in err and "epochs about 6.02 (now 30)" in err
     assert not (tmp_path / "data").exists()
-    assert (overrides.read_bytes() if overrides.exists() else None) == before
+    assert overrides.read_bytes() == before
 
 
 @pytest.mark.parametrize(("args", "start"), [
