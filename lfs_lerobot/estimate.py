@@ -90,9 +90,20 @@ class CpuRates:
     # 612 s + 30 s + 20 s. Other jobs on the machine slow every part (most committed runs took longer).
     margin: float = 0.18
     cores: int = 2
+    # The machine all of the above was measured on (docs/results/speed.md), as `provenance.machine()`
+    # describes one: its vendor in the CPU model, and the instruction its bf16 step used.
+    machine: str = "a 2-core Intel Xeon with AMX"
+    machine_vendor: str = "Intel"
+    machine_flag: str = "amx_tile"
 
 
 CPU = CpuRates()
+
+
+def measured_on(machine: dict, rates: CpuRates = CPU) -> bool:
+    """Whether `machine` (`provenance.machine()`) is a machine like the one the rates were measured on."""
+    return (rates.machine_vendor in str(machine.get("cpu"))
+            and rates.machine_flag in machine.get("cpu_flags", []) and machine.get("cores") == rates.cores)
 
 
 def mode(use_amp: bool, compiled: bool) -> str:

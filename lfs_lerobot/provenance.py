@@ -2,12 +2,16 @@
 the evaluation seeds, the test domain (`distraction`, and `background_dir` for video), the checkpoint's
 hash, the training dataset's content fingerprint, the pre-trained encoder (its name, source, weights
 hash, license: the checkpoint's encoder.json), and the versions of lfs-lerobot, LeRobot, torch, MuJoCo,
-dm_control and gymnasium-robotics."""
+dm_control and gymnasium-robotics, and the machine it ran on (`machine()`: what a later run's time
+estimate can compare with)."""
 
 from __future__ import annotations
 
 import hashlib
 import json
+import os
+import platform
+import sys
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -27,6 +31,34 @@ def versions() -> dict[str, str | None]:
             found[name] = metadata.version(distribution)
         except metadata.PackageNotFoundError:
             found[name] = None
+    return found
+
+
+# The CPU instructions a training step's speed depends on (docs/performance.md: bf16 runs natively only
+# with AVX512-BF16 or AMX).
+CPU_FLAGS = ("avx2", "avx512f", "avx512_bf16", "amx_tile")
+
+
+def machine(cpuinfo: Path = Path("/proc/cpuinfo")) -> dict[str, Any]:
+    """The machine a record was made on: its CPU model, cores (those this process may use) and the
+    instructions of CPU_FLAGS it has (Linux's cpuinfo; elsewhere the model only), and its GPU where torch
+    sees one. Two records with equal machines were made on the same kind of machine."""
+    model, flags = "", set()
+    try:
+        for line in cpuinfo.read_text().splitlines():
+            key, _, value = line.partition(":")
+            if key.strip() == "model name" and not model:
+                model = value.strip()
+            elif key.strip() == "flags" and not flags:
+                flags = set(value.split())
+    except OSError:
+        pass
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    found: dict[str, Any] = {"cpu": model or platform.processor() or platform.machine(), "cores": cores,
+                             "cpu_flags": [flag for flag in CPU_FLAGS if flag in flags]}
+    torch = sys.modules.get("torch")  # only where it is loaded already: a record of a run that used it
+    if torch is not None and torch.cuda.is_available():
+        found["gpu"] = torch.cuda.get_device_name()
     return found
 
 
@@ -83,7 +115,7 @@ def provenance(eval_seeds: list[int] | None, model_dir: Path | None = None,
         record.update(checkpoint=str(model_dir), checkpoint_sha256=checkpoint_sha256(model_dir),
                       **encoder_record(model_dir))
         dataset_root = dataset_root or trained_on(model_dir)
-    return {**record, **dataset_record(dataset_root), "versions": versions()}
+    return {**record, **dataset_record(dataset_root), "versions": versions(), "machine": machine()}
 
 
 def eval_seeds_of(eval_args: list[str]) -> list[int]:

@@ -149,3 +149,22 @@ def test_the_default_evaluation_steps_one_env_below_the_frames_that_repay_the_en
     # table2_pen's run: the same envs serve its 6 evaluations of 25 episodes (15000 frames)
     assert envs(2, 25) == 1 and envs(2, 25, evaluations=6) == 2
     assert envs(4, 25, length=1000) == 4 and envs(2, 1, length=10**6) == 1
+
+
+INTEL_AMX = {"cpu": "Intel(R) Xeon(R) Platinum 8488C", "cores": 2,
+             "cpu_flags": ["avx2", "avx512f", "avx512_bf16", "amx_tile"]}
+AMD = {"cpu": "AMD EPYC", "cores": 2, "cpu_flags": ["avx2", "avx512f", "avx512_bf16"]}
+
+
+@pytest.mark.parametrize(("here", "noted"), [(INTEL_AMX, False), (AMD, True),
+                                             ({**INTEL_AMX, "cores": 8}, True)])
+def test_on_a_machine_unlike_the_rates_one_the_plan_says_so(here, noted, monkeypatch, capsys):
+    from lfs_lerobot.cli import train
+
+    monkeypatch.setattr(train, "machine", lambda: here)
+    assert main(["train", "policy=lfs_aug", "dataset=adroit_pen", "device=cpu", "explain=true"]) == 0
+    out = capsys.readouterr().out
+    note = (f"(rates measured on a 2-core Intel Xeon with AMX; this machine: {here['cores']} core(s) of "
+            f"{here['cpu']} ({', '.join(here['cpu_flags'])}), so its time may differ several-fold")
+    assert (note in out) is noted
+    assert "estimate on this project's 2-core CPU" in out  # the estimate itself is printed either way

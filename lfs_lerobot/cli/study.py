@@ -25,7 +25,8 @@ copied) when it has them, else the run is trained here.
 
 While it runs, one line per run: `run 3/6 lfs_aug seed 2: started`, `... finished in 14.2 min, top-3
 mean 589.5; about 45 min left` (the mean time of the runs finished in this invocation, times the runs
-left; before one has finished, `lerobot train`'s estimate), `run 1/6 lfs seed 1: reused (finished
+left; before one has finished, the mean of the study's runs finished earlier on a machine like this
+one (their records' `machine`), else `lerobot train`'s estimate), `run 1/6 lfs seed 1: reused (finished
 earlier)`.
 
 The scale on the command line (`Overrides`, parsed once here): `seeds=` replaces the preset's seeds,
@@ -65,7 +66,7 @@ from lfs_lerobot.cli.resolve import ENV_OVERRIDES, default_root, resolve_dataset
 from lfs_lerobot.estimate import duration
 from lfs_lerobot.presets import PresetError, UserError, load_preset, precision_of
 from lfs_lerobot.protocol import FIRST_EVAL_SEED, TOP_K, ProtocolConfig, evaluate_in_domain
-from lfs_lerobot.provenance import dataset_record, versions
+from lfs_lerobot.provenance import dataset_record, machine, versions
 from lfs_lerobot.report import metric_scale
 
 COMMAND = Command(
@@ -742,7 +743,8 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
         specs = [replace(spec, env=envs[spec.demos]) for spec in specs]
     oracle = oracle_on_eval_seeds(study, largest(data), output_dir)  # here, before any job
     report = shlex.join(["lerobot", "report", f"studies={name}", f"study_dirs={output_dir}"])
-    progress = Progress(len(specs), sum(not (spec.run_dir / "protocol.json").is_file() for spec in specs))
+    progress = Progress(len(specs), sum(not (spec.run_dir / "protocol.json").is_file() for spec in specs),
+                        earlier_walls(specs))
     labels = {spec.run_dir: progress.label(spec.policy, spec.seed, spec.demos) for spec in specs}
     if how.jobs:
         for spec in specs:  # the jobs print their own lines; this process, the runs it need not train
@@ -827,6 +829,19 @@ def reused_earlier(run_dir: Path) -> str:
     return "reused (finished earlier)"
 
 
+def earlier_walls(specs: list[RunSpec]) -> list[float]:
+    """The wall times of the study's finished runs recorded on a machine like this one (their
+    provenance's `machine`), to time the runs left by before one finishes in this invocation."""
+    here, walls = machine(), []
+    for spec in specs:
+        found = spec.run_dir / "protocol.json"
+        if found.is_file():
+            record = json.loads(found.read_text())
+            if "wall_s" in record and (record.get("provenance") or {}).get("machine") == here:
+                walls.append(float(record["wall_s"]))
+    return walls
+
+
 def estimated_run_s(args: dict[str, str]) -> float | None:
     """`lerobot train`'s estimate of one run (lfs_lerobot/estimate.py), None where it has none."""
     try:
@@ -843,9 +858,10 @@ def estimated_run_s(args: dict[str, str]) -> float | None:
 class Progress:
     """The study's line per run as it starts and ends, with the time left."""
 
-    def __init__(self, runs: int, to_train: int):
+    def __init__(self, runs: int, to_train: int, earlier: list[float] | None = None):
         self.runs, self.left, self.index = runs, to_train, 0
         self.walls: list[float] = []  # the runs finished in this invocation
+        self.earlier = earlier or []  # the study's runs finished before it, on a machine like this one
 
     def label(self, policy: str, seed: int, demos: int | None) -> str:
         self.index += 1
@@ -862,7 +878,10 @@ class Progress:
     def started(self, label: str, run_dir: Path, args: dict[str, str]) -> None:
         resuming = " (continuing from its last checkpoint)" if train.resume_config(run_dir).is_file() else ""
         line = f"{label}: started{resuming}"
-        if not self.walls:  # nothing finished yet to time the rest by
+        if not self.walls and self.earlier:  # lerobot train's rates are one machine's: these are this one's
+            line += (f"; {self.time_left(statistics.mean(self.earlier))} (timed by {len(self.earlier)} "
+                     "earlier run(s) of this study on a machine like this one)")
+        elif not self.walls:  # nothing finished yet to time the rest by
             line += f"; {self.time_left(estimated_run_s(args), estimated=True)}"
         print(line, flush=True)
 

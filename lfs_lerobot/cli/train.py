@@ -31,6 +31,7 @@ from lfs_lerobot.policies.lfs.configuration_lfs import LfsConfig
 from lfs_lerobot.policies.pretrained.configuration_pretrained import PRETRAINED_TYPES
 from lfs_lerobot.presets import PresetError, load_preset
 from lfs_lerobot.protocol import ProtocolConfig, Schedule
+from lfs_lerobot.provenance import CPU_FLAGS, machine
 
 COMMAND = Command(
     name="train",
@@ -536,6 +537,12 @@ def plan_lines(settings: RunSettings, env: dict[str, Any], schedule: Schedule, c
     where = f"for this project's 2-core CPU only (not measured on {gpu})" if gpu else \
         "on this project's 2-core CPU"
     lines += run.lines(f"estimate {where}, rates in lfs_lerobot/estimate.py")
+    here = machine()
+    if gpu is None and not estimate.measured_on(here):
+        flags = ", ".join(here["cpu_flags"]) or "none of " + ", ".join(CPU_FLAGS)
+        lines.append(f"  (rates measured on {estimate.CPU.machine}; this machine: {here['cores']} core(s) of "
+                     f"{here['cpu']} ({flags}), so its time may differ several-fold; `lerobot study` times "
+                     "its later runs by its finished ones)")
     amp = settings.policy.get("use_amp")
     if amp is not None and amp.value and gpu is None and not cpu_has_bf16():
         lines.append(BF16_WITHOUT_INSTRUCTIONS)

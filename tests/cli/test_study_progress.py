@@ -12,6 +12,7 @@ from support import study_presets_in
 
 from lfs_lerobot.cli import main, study, train
 from lfs_lerobot.presets import PresetError, load_preset
+from lfs_lerobot.provenance import machine
 
 TRAIN = {"epochs": 1, "eval_every_epochs": 1, "eval_episodes": 1, "batch_size": 8, "num_workers": 0}
 BASE = {"dataset": "dmc_reacher_easy",
@@ -71,6 +72,22 @@ def test_each_run_prints_a_line_as_it_starts_and_ends_with_the_time_left(fake, c
     assert lines[3] == "run 3/4 lfs seed 2: started"  # a run finished: the rest is timed by it
     assert re.fullmatch(r"run 4/4 lfs_aug seed 2: finished in \d+ s, top-3 mean 200\.0; none left", lines[6])
     assert fake.trained == ["lfs_aug-seed1", "lfs-seed2", "lfs_aug-seed2"]
+
+
+def test_before_a_run_finishes_the_time_left_is_the_studys_earlier_runs_on_a_machine_like_this(fake, capsys):
+    """lerobot train's rates are one machine's; runs of this study recorded on this kind of machine time
+    the rest, those of another machine do not."""
+    fake.write("tiny", {**SOURCE, "description": "tiny"})
+    for run, wall_s, where in (("lfs-seed1", 1200.0, machine()), ("lfs-seed2", 30000.0, {"cpu": "other"})):
+        Path("runs/study-tiny", run).mkdir(parents=True)
+        record = {**summary(50.0), "wall_s": wall_s, "provenance": {"machine": where}}
+        Path("runs/study-tiny", run, "protocol.json").write_text(json.dumps(record))
+    assert main(["study", "study=tiny"]) == 0
+    lines = [x for x in capsys.readouterr().out.splitlines() if x.startswith("run ")]
+    # 2 runs left x the one same-machine run's 1200 s; not the estimate (600 s), not the other machine's
+    assert lines[1] == ("run 2/4 lfs_aug seed 1: started; about 40.0 min left (timed by 1 earlier run(s) of "
+                        "this study on a machine like this one)")
+    assert fake.trained == ["lfs_aug-seed1", "lfs_aug-seed2"]
 
 
 def test_a_study_reuses_the_runs_it_shares_with_another_and_trains_only_the_rest(fake, capsys):
