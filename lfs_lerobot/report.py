@@ -6,8 +6,8 @@
 - Table 3 (`write_robustness_report`, studies with `eval_domains`): normalized return per policy clean
   and in each test domain, pooled over the tasks' runs, with the paper's figures beside, per task too,
   a bar chart and a grid of the test domains' frames;
-- data efficiency (`write_data_efficiency_report`, studies with `demos`): normalized return against the
-  number of demonstrations per policy, as a table and a line plot.
+- data efficiency (`write_data_efficiency_report`, studies with two or more `demos`): normalized return
+  against the number of demonstrations per policy, as a table and a line plot.
 
 Intervals come from SciPy: the mean's is Student's t interval over the runs' top-k means
 (`scipy.stats.t`), the difference's is Welch's (`scipy.stats.ttest_ind(..., equal_var=False)`).
@@ -109,14 +109,16 @@ def fmt_interval(mean: float, low: float, high: float, digits: int = 1) -> str:
 def scale_label(settings: dict[str, Any]) -> str:
     """A study's training length, resolution, camera, precision and demonstrations, as its Table 2 row is
     labelled: "30 ep, 84 px", "6 ep, 84 px, bf16", "30 ep, 84 px, vil_camera", "30 ep, 84 px, all demos"
-    (the expert's failures kept: `keep_only_successful: false`); empty where the settings name none."""
+    (the expert's failures kept: `keep_only_successful: false`), "300 ep, 84 px, 10 demos" (a study of one
+    `demos:` count); empty where the settings name none."""
     train = settings.get("train", {})
     collect = settings.get("collect") or settings.get("record") or {}  # record: the xArm twin's data
     parts = [f"{train['epochs']} ep" if "epochs" in train else "",
              f"{collect['image_size']} px" if "image_size" in collect else "",
              str(train.get("camera", "")),  # unnamed: the dataset's first camera
              precision if (precision := precision_of(settings)) != DEFAULT_PRECISION else "",
-             "all demos" if collect.get("keep_only_successful") is False else ""]
+             "all demos" if collect.get("keep_only_successful") is False else "",
+             f"{demos[0]} demos" if len(demos := settings.get("demos") or []) == 1 else ""]
     return ", ".join(p for p in parts if p)
 
 
@@ -193,7 +195,7 @@ def table(rows: list[dict[str, Any]], scale_note: str) -> str:
         "Paper columns: Table 2 of the paper (100 demos, 100 epochs, 5 seeds, GPU; 256 px, crop 224). "
         "Scale: each row's training epochs, image side, camera (the dataset's first unless named), "
         "precision (fp32 unless named) and demonstrations (the expert's successes only where it has "
-        "them, unless \"all demos\"). "
+        "them, unless \"all demos\"; the dataset preset's count unless one is named). "
         f"This table: {scale_note}",
     ]
     return "\n".join(lines + _between_scales(rows) + _other_policies(rows))
@@ -409,11 +411,12 @@ PERCENT = 100.0  # normalized return (return / max_return) is shown x 100, the p
 
 
 def study_kind(study: dict[str, Any]) -> str:
-    """"robustness" (a study with test domains), "data_efficiency" (with `demos`) or "table2"."""
+    """"robustness" (a study with test domains), "data_efficiency" (with two or more `demos` counts: a
+    curve) or "table2" (a study of one count is a Table 2 row at that count)."""
     preset = study["study"]
     if any(d != "none" for d in preset.get("eval_domains", [])):
         return "robustness"
-    return "data_efficiency" if preset.get("demos") else "table2"
+    return "data_efficiency" if len(preset.get("demos") or []) > 1 else "table2"
 
 
 def study_wall_s(study: dict[str, Any]) -> float:

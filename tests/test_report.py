@@ -279,6 +279,23 @@ def test_a_study_that_keeps_the_experts_failures_is_its_own_row_labelled_so(tmp_
                         ["| adroit_pen", "30 ep, 84 px"]]
 
 
+def test_a_study_of_one_demos_count_is_a_table2_row_labelled_by_the_count(tmp_path):
+    """demos: [10] is a row of Table 2 at 10 demonstrations (with the task's difference row), not a
+    data-efficiency curve of one point."""
+    hundred = at_scale(PEN, 30, 84)
+    ten = at_scale(study("adroit_pen", "success", lfs=[0.2, 0.3, 0.25], aug=[0.4, 0.5, 0.45], oracle=0.64),
+                   300, 84)
+    ten["study"]["demos"] = [10]
+    for r in (*ten["results"]["lfs"], *ten["results"]["lfs_aug"]):
+        r["demos"] = 10
+    text = write_report([hundred, ten], tmp_path, "few", "lerobot report studies=x", "few").read_text()
+    rows = [line for line in text.splitlines() if line.startswith("| adroit")]
+    assert [r.split(" | ")[:2] for r in rows[:2]] == [["| adroit_pen", "30 ep, 84 px"],
+                                                      ["| adroit_pen", "300 ep, 84 px, 10 demos"]]
+    assert cell(welch([40.0, 50.0, 45.0], [20.0, 30.0, 25.0])) in rows[1]  # lfs_aug - lfs, in points
+    assert any("300 ep, 84 px, 10 demos | 30 ep, 84 px" in r for r in rows[2:])
+
+
 def test_the_report_names_the_simulator_and_flags_rows_made_under_different_ones(tmp_path):
     def under(record: dict, mujoco: str, dm_control: str) -> dict:
         versions = {"mujoco": mujoco, "dm_control": dm_control, "torch": "2.11.0"}
