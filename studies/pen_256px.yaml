@@ -23,6 +23,8 @@ scale: "256 px, 100 demos, 30 epochs (evaluated every 5, 25 episodes, top-3 mean
 # before any seed-4 or seed-5 run): the paper's 5 seeds, `lerobot study study=pen_256px seeds=4,5`, in
 # bf16. The reading above is applied once more to seeds 1-5; a second look at the same question, so an
 # interval that only just excludes 0 at 5 seeds is reported as such (no correction for the two looks).
+# Result (5 seeds, docs/results/pen_candidates.md): lfs 62.7, 66.7, 57.3, 52.0, 66.7%; lfs_aug 45.3,
+# 54.7, 57.3, 49.3, 42.7%; lfs_aug - lfs = -11.2 [-20.3, -2.1]: ruled out (the interval lies below 0).
 dataset: adroit_pen
 collect:
   episodes: 100
