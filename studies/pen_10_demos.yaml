@@ -20,6 +20,10 @@ description: "Pen, 10 demos: lfs vs lfs_aug on Adroit pen, 10 DAPG successes, 84
 # on this session's machine; then the reading is the 3-seed one: named if lfs_aug - lfs has a 95%
 # Welch interval above 0, ruled out if below 0, undecided otherwise, with each policy's change from
 # table2_pen (10 minus 100 demos) beside it.
+# Result (docs/results/pen_candidates.md): seed 1 lfs 37.3%, lfs_aug 40.0%, +2.7: undecided at one seed;
+# its runs took 6.8 + 6.9 min, so seeds 2-3 followed. 3 seeds: lfs 37.3, 26.7, 29.3%; lfs_aug 40.0,
+# 40.0, 30.7%; lfs_aug - lfs = +5.8 [-6.6, 18.2]: undecided at 3 seeds. 10 minus 100 demos: lfs -20.4
+# [-31.8, -9.1], lfs_aug -5.8 [-18.2, 6.7].
 scale: "84 px, 10 demos, the optimizer steps of 30 epochs of 100 demos (6 evaluations, 25 episodes, top-3 mean), 3 seeds, bf16"
 dataset: adroit_pen
 collect:
