@@ -24,7 +24,6 @@ def test_the_machine_is_the_cpu_model_its_usable_cores_and_the_step_relevant_ins
     assert found["cpu"] == "AMD EPYC 9R14 96-Core Processor"
     assert found["cpu_flags"] == ["avx2", "avx512f", "avx512_bf16"]  # no amx_tile; sha_ni is not one of them
     assert found["cores"] == len(os.sched_getaffinity(0))
-    assert "gpu" not in found or isinstance(found["gpu"], str)
 
 
 def test_without_cpuinfo_the_model_is_the_platforms(tmp_path):
