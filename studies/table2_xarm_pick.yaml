@@ -11,6 +11,8 @@ description: "Table 2 at CPU scale: lfs vs lfs_aug on the xArm twin's pick, 20 s
 # by measurement (docs/results/precision_cpu.md; at 256 px a bf16 step is 2.4x faster than fp32's,
 # docs/results/speed.md). The learning curve above ran in fp32; on a CPU without bf16 instructions,
 # precision=fp32 is faster.
+# Measured (2026-12-25, alone on 2 cores of an AMD EPYC with AVX512-BF16): 7.3-8.5 min a run, 0.8 h
+# for the 6 runs; recording the 20 demos took 2 min.
 scale: "256 px, 20 demos, 100 epochs of batch 64 (evaluated every 10, 20 trials, top-3 mean), 3 seeds, bf16"
 dataset: xarm_pick
 record:                   # keys of `lerobot record` (the twin, its scripted demonstrator)
