@@ -744,7 +744,7 @@ def run(values: dict[str, str], passthrough: list[str]) -> int:
     oracle = oracle_on_eval_seeds(study, largest(data), output_dir)  # here, before any job
     report = shlex.join(["lerobot", "report", f"studies={name}", f"study_dirs={output_dir}"])
     progress = Progress(len(specs), sum(not (spec.run_dir / "protocol.json").is_file() for spec in specs),
-                        earlier_walls(specs))
+                        earlier_walls(output_dir))
     labels = {spec.run_dir: progress.label(spec.policy, spec.seed, spec.demos) for spec in specs}
     if how.jobs:
         for spec in specs:  # the jobs print their own lines; this process, the runs it need not train
@@ -829,12 +829,13 @@ def reused_earlier(run_dir: Path) -> str:
     return "reused (finished earlier)"
 
 
-def earlier_walls(specs: list[RunSpec]) -> list[float]:
+def earlier_walls(output_dir: Path) -> list[float]:
     """The wall times of the study's finished runs recorded on a machine like this one (their
-    provenance's `machine`), to time the runs left by before one finishes in this invocation."""
+    provenance's `machine`), to time the runs left by before one finishes in this invocation: every run
+    in its folder, also those of seeds that `seeds=` leaves out of this invocation (the same scale: other
+    scales have their own folder)."""
     here, walls = machine(), []
-    for spec in specs:
-        found = spec.run_dir / "protocol.json"
+    for found in sorted(output_dir.glob("*/protocol.json")):
         if found.is_file():
             record = json.loads(found.read_text())
             if "wall_s" in record and (record.get("provenance") or {}).get("machine") == here:

@@ -90,6 +90,21 @@ def test_before_a_run_finishes_the_time_left_is_the_studys_earlier_runs_on_a_mac
     assert fake.trained == ["lfs_aug-seed1", "lfs_aug-seed2"]
 
 
+def test_seeds_on_the_command_line_are_timed_by_the_studys_other_seeds(fake, capsys):
+    """`seeds=2` runs only seed 2; seed 1's runs, finished earlier in the same folder, time it."""
+    fake.write("tiny", {**SOURCE, "description": "tiny"})
+    for run, wall_s in (("lfs-seed1", 600.0), ("lfs_aug-seed1", 1800.0)):
+        Path("runs/study-tiny", run).mkdir(parents=True)
+        record = {**summary(50.0), "wall_s": wall_s, "provenance": {"machine": machine()}}
+        Path("runs/study-tiny", run, "protocol.json").write_text(json.dumps(record))
+    assert main(["study", "study=tiny", "seeds=2"]) == 0
+    lines = [x for x in capsys.readouterr().out.splitlines() if x.startswith("run ")]
+    # 2 runs left x the mean of seed 1's two runs (1200 s), not the estimate (600 s a run)
+    assert lines[0] == ("run 1/2 lfs seed 2: started; about 40.0 min left (timed by 2 earlier run(s) of "
+                        "this study on a machine like this one)")
+    assert fake.trained == ["lfs-seed2", "lfs_aug-seed2"]
+
+
 def test_a_study_reuses_the_runs_it_shares_with_another_and_trains_only_the_rest(fake, capsys):
     fake.write("source", SOURCE)
     fake.write("demos", DEMOS)
