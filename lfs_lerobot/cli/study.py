@@ -836,10 +836,9 @@ def earlier_walls(output_dir: Path) -> list[float]:
     scales have their own folder)."""
     here, walls = machine(), []
     for found in sorted(output_dir.glob("*/protocol.json")):
-        if found.is_file():
-            record = json.loads(found.read_text())
-            if "wall_s" in record and (record.get("provenance") or {}).get("machine") == here:
-                walls.append(float(record["wall_s"]))
+        record = json.loads(found.read_text())
+        if "wall_s" in record and (record.get("provenance") or {}).get("machine") == here:
+            walls.append(float(record["wall_s"]))
     return walls
 
 
