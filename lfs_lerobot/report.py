@@ -192,6 +192,8 @@ def table(rows: list[dict[str, Any]], scale_note: str) -> str:
         "confidence interval in brackets (Student's t over seeds, `scipy.stats.t`); "
         "lfs_aug - lfs: "
         "difference of the means with Welch's t interval (`scipy.stats.ttest_ind`, unequal variances). "
+        "Oracle: the demonstrations' expert without its collection noise, on the true state and the runs' "
+        "evaluation seeds (the twin's: its scripted demonstrator, noise 0; an arm's operator: -). "
         "Paper columns: Table 2 of the paper (100 demos, 100 epochs, 5 seeds, GPU; 256 px, crop 224). "
         "Scale: each row's training epochs, image side, camera (the dataset's first unless named), "
         "precision (fp32 unless named) and demonstrations (the expert's successes only where it has "

@@ -31,7 +31,7 @@ def export(oracle: SacOracle, returns: list[float], command: str,
                 "action_dim": oracle.actor.net[-1].out_features // 2, "settings": settings}, tmp)
     os.replace(tmp, folder / name)
     entry = {"file": name, "sha256": sha256_file(folder / name), "settings": settings,
-             "trainer": trainer_hyperparameters(), "exported_by": command,
+             "trainer": trainer_hyperparameters(oracle.trainer), "exported_by": command,
              "returns": {"mean": sum(returns) / len(returns), "min": min(returns), "max": max(returns),
                          "episodes": len(returns), "first_seed": FIRST_EVAL_SEED}}
     entries = {**manifest(folder), settings["task"]: entry}

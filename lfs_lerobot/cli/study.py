@@ -62,7 +62,7 @@ from typing import Any
 from lfs_lerobot.cli import collect, launch, record, train
 from lfs_lerobot.cli.args import BOOLEAN, PRECISIONS, WRITABLE_FOLDER, Command, Value, integer, one_of
 from lfs_lerobot.cli.entries import check_entries, entry_args, folder_of
-from lfs_lerobot.cli.resolve import ENV_OVERRIDES, default_root, resolve_dataset
+from lfs_lerobot.cli.resolve import ENV_OVERRIDES, default_root, env_settings, resolve_dataset
 from lfs_lerobot.estimate import duration
 from lfs_lerobot.presets import PresetError, UserError, load_preset, precision_of
 from lfs_lerobot.protocol import FIRST_EVAL_SEED, TOP_K, ProtocolConfig, evaluate_in_domain
@@ -434,7 +434,8 @@ def make_dataset(study: dict, data: dict[str, str]) -> bool:
 
 def oracle_on_eval_seeds(study: dict, selection: dict[str, str], output_dir: Path) -> dict[str, Any] | None:
     """The dataset's oracle, unperturbed, on the true state, on the runs' evaluation seeds (cached in
-    `oracle.json`); None for data without a simulated oracle (teleoperated)."""
+    `oracle.json`): for data the twin's scripted demonstrator recorded, that demonstrator without its
+    noise; None for data without a simulated oracle (teleoperated on the arm)."""
     cached = output_dir / "oracle.json"
     episodes = eval_episodes(study)
     if (figure := _read_cache(cached, episodes)) is not None:
@@ -443,8 +444,16 @@ def oracle_on_eval_seeds(study: dict, selection: dict[str, str], output_dir: Pat
     from lfs_lerobot.oracles.factory import make_oracle
 
     preset = load_preset("dataset", study["dataset"])
-    if "oracle" not in preset:  # recorded data (the xArm): no oracle, and no dataset needed to say so
-        return None
+    if "oracle" not in preset:  # recorded data: the twin's scripted demonstrator, else (the arm) none
+        if preset["env"].get("type") != "lfs_xarm_sim" or study.get("record", {}).get("teleop") != "scripted":
+            return None
+        from lfs_lerobot.robot.sim.expert import unperturbed_actor
+
+        act, reset = unperturbed_actor()
+        env = env_settings(study["dataset"], selection)  # what the runs are evaluated in: no dataset needed
+        figure = {**_on_eval_seeds(act, env, episodes, reset), "actor": "scripted, noise 0"}
+        _write_cache(cached, figure)
+        return figure
     dataset = resolve_dataset(selection)
     if not dataset.metadata.get("env"):
         return None

@@ -14,6 +14,7 @@ so its demonstrations clone (docs/planner_oracles.md).
 from __future__ import annotations
 
 import inspect
+import math
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +27,7 @@ from lfs_lerobot.envs.factory import dmc_training_env
 from lfs_lerobot.hashing import sha256_file
 from lfs_lerobot.oracles.cache import cache_path, cached_weights, load_cached, save_atomically
 from lfs_lerobot.oracles.shipped import shipped_actor
+from lfs_lerobot.presets import PresetError
 
 
 def _mlp(inputs: int, outputs: int, hidden: int = 256) -> nn.Sequential:
@@ -34,9 +36,9 @@ def _mlp(inputs: int, outputs: int, hidden: int = 256) -> nn.Sequential:
 
 
 class Actor(nn.Module):
-    def __init__(self, state_dim: int, action_dim: int):
+    def __init__(self, state_dim: int, action_dim: int, hidden: int = 256):
         super().__init__()
-        self.net = _mlp(state_dim, 2 * action_dim)
+        self.net = _mlp(state_dim, 2 * action_dim, hidden)
 
     def forward(self, state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         mean, log_std = self.net(state).chunk(2, dim=-1)
@@ -56,9 +58,11 @@ class Actor(nn.Module):
 
 
 def train_sac(env, steps: int, seed: int, start_steps: int = 5000, batch_size: int = 256,
-              gamma: float = 0.99, tau: float = 0.005, lr: float = 3e-4,
+              gamma: float = 0.99, tau: float = 0.005, lr: float = 3e-4, hidden: int = 256,
+              init_temperature: float = 1.0,
               checkpoint: Path | None = None, checkpoint_every: int = 20_000) -> Actor:
-    """SAC with twin critics and a learned temperature, one update per env step.
+    """SAC with twin critics and a learned temperature (starting at `init_temperature`), one update
+    per env step; `hidden` units in each of the networks' two hidden layers.
 
     With `checkpoint`, the whole trainer (networks, optimizers, replay buffer, random generators) is
     saved there at the first episode boundary after every `checkpoint_every` steps, and training
@@ -71,11 +75,11 @@ def train_sac(env, steps: int, seed: int, start_steps: int = 5000, batch_size: i
     env.reset(seed=reset_seed)
     state = env.state_vector()
     state_dim, action_dim = len(state), env.action_space.shape[0]
-    actor = Actor(state_dim, action_dim)
-    critics = nn.ModuleList([_mlp(state_dim + action_dim, 1) for _ in range(2)])
-    targets = nn.ModuleList([_mlp(state_dim + action_dim, 1) for _ in range(2)])
+    actor = Actor(state_dim, action_dim, hidden)
+    critics = nn.ModuleList([_mlp(state_dim + action_dim, 1, hidden) for _ in range(2)])
+    targets = nn.ModuleList([_mlp(state_dim + action_dim, 1, hidden) for _ in range(2)])
     targets.load_state_dict(critics.state_dict())
-    log_alpha = torch.zeros(1, requires_grad=True)
+    log_alpha = torch.full((1,), math.log(init_temperature), requires_grad=True)
     optimizers = [torch.optim.Adam(m, lr=lr) for m in (actor.parameters(), critics.parameters(), [log_alpha])]
     buffer = {"s": np.zeros((steps, state_dim), np.float32), "a": np.zeros((steps, action_dim), np.float32),
               "r": np.zeros(steps, np.float32), "s2": np.zeros((steps, state_dim), np.float32),
@@ -115,10 +119,16 @@ def train_sac(env, steps: int, seed: int, start_steps: int = 5000, batch_size: i
     return actor.eval()
 
 
-def trainer_hyperparameters() -> dict[str, Any]:
-    """train_sac's hyper-parameters (its defaults, which every oracle uses), kept beside shipped actors."""
-    return {name: parameter.default for name, parameter in inspect.signature(train_sac).parameters.items()
-            if parameter.default is not inspect.Parameter.empty and not name.startswith("checkpoint")}
+def trainer_hyperparameters(trainer: dict[str, Any] | None = None) -> dict[str, Any]:
+    """train_sac's hyper-parameters: its defaults with a preset's `trainer:` values, kept beside shipped
+    actors. A key that is not one of them is refused, naming the valid ones."""
+    defaults = {name: parameter.default for name, parameter in inspect.signature(train_sac).parameters.items()
+                if parameter.default is not inspect.Parameter.empty and not name.startswith("checkpoint")}
+    unknown = sorted(set(trainer or {}) - set(defaults))
+    if unknown:
+        raise PresetError(f"oracle trainer: {', '.join(unknown)} is not a SAC hyper-parameter; valid: "
+                         f"{', '.join(defaults)}.")
+    return {**defaults, **{k: type(defaults[k])(v) for k, v in (trainer or {}).items()}}
 
 
 def _trainer_state(next_step, reset_seed, modules, log_alpha, optimizers, buffer, rng) -> dict[str, Any]:
@@ -175,29 +185,35 @@ class SacOracle:
     version = "1"
 
     def __init__(self, task: str, steps: int = 100_000, seed: int = 0, action_repeat: int = 2,
-                 episode_length: int = 500, source: str = "shipped"):
+                 episode_length: int = 500, source: str = "shipped", trainer: dict[str, Any] | None = None):
         if source not in ("shipped", "train"):
-            raise ValueError(f"oracle source must be 'shipped' or 'train', not {source!r}.")
+            raise PresetError(f"oracle source must be 'shipped' or 'train', not {source!r}.")
         self.task, self.steps, self.seed = task, int(steps), int(seed)
+        # train_sac's hyper-parameters where a preset's differ from its defaults (`trainer:`)
+        defaults = trainer_hyperparameters()
+        self.trainer = {k: v for k, v in sorted(trainer_hyperparameters(trainer).items()) if v != defaults[k]}
         self.action_repeat, self.episode_length = int(action_repeat), int(episode_length)
         shipped = shipped_actor(self.settings()) if source == "shipped" else None
         self.source = "shipped" if shipped is not None else "train"
         self.path = shipped or self._cached_or_trained()
         self.sha256 = sha256_file(self.path)
         saved = load_cached(self.path)
-        self.actor = Actor(saved["state_dim"], saved["action_dim"])
+        self.actor = Actor(saved["state_dim"], saved["action_dim"], saved["actor"]["net.0.weight"].shape[0])
         self.actor.load_state_dict(saved["actor"])
         self.actor.eval()
 
     def settings(self) -> dict[str, Any]:
-        return {"task": self.task, "steps": self.steps, "seed": self.seed,
-                "action_repeat": self.action_repeat, "episode_length": self.episode_length,
-                "version": self.version}
+        """What shapes the weights: their cache key, and what a shipped actor must have been trained with
+        (`trainer` only where it differs from train_sac's defaults, so earlier keys stay)."""
+        settings = {"task": self.task, "steps": self.steps, "seed": self.seed,
+                    "action_repeat": self.action_repeat, "episode_length": self.episode_length,
+                    "version": self.version}
+        return {**settings, "trainer": self.trainer} if self.trainer else settings
 
     def _cached_or_trained(self) -> Path:
         def train() -> dict[str, Any]:
             env = dmc_training_env(self.task, self.action_repeat, self.episode_length)
-            actor = train_sac(env, self.steps, self.seed, checkpoint=self.checkpoint_path())
+            actor = train_sac(env, self.steps, self.seed, **self.trainer, checkpoint=self.checkpoint_path())
             return {"actor": actor.state_dict(), "state_dim": actor.net[0].in_features,
                     "action_dim": actor.net[-1].out_features // 2}
 

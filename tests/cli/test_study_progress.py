@@ -207,13 +207,17 @@ def test_the_shipped_studies_that_share_runs_say_so():
             assert ours.read_bytes() == theirs.read_bytes()
 
 
-def test_a_teleoperated_studys_records_report_without_its_dataset(tmp_path):
-    """No oracle to run (recorded by teleoperation): a fresh clone's report needs no dataset for it."""
+def test_a_recorded_studys_records_report_without_its_dataset(tmp_path):
+    """Data recorded in the twin or on the arm: a fresh clone's report needs no dataset for the oracle
+    (the twin's demonstrator runs in the twin; an operator on the arm has none to run)."""
     run = tmp_path / "study-table2_xarm_reach" / "lfs-seed1"
     run.mkdir(parents=True)
     (run / "protocol.json").write_text(json.dumps(summary(0.5)))
     record = study.finished_record("table2_xarm_reach", run.parent)
-    assert record["oracle"] is None and [r["seed"] for r in record["results"]["lfs"]] == [1]
+    assert record["oracle"]["episodes"] == 20 and record["oracle"]["actor"] == "scripted, noise 0"
+    assert [r["seed"] for r in record["results"]["lfs"]] == [1]
+    arm = {"dataset": "xarm_reach", "record": {"robot": "xarm7", "teleop": "spacemouse"}}
+    assert study.oracle_on_eval_seeds(arm, {"dataset": "xarm_reach"}, tmp_path / "arm") is None
 
 
 def test_at_another_scale_the_runs_are_reused_from_the_other_study_at_that_scale(fake, capsys):

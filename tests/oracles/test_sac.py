@@ -116,3 +116,24 @@ def test_a_checkpoint_further_than_the_preset_is_left_alone(lerobot_home):
     assert torch.load(checkpoint, weights_only=True)["next_step"] == 400
     assert oracle.checkpoint_path() is None  # a 300-step training would start from scratch
     assert make_oracle({**SPEC, "steps": 500}).checkpoint_path() == checkpoint  # a longer one continues
+
+
+def test_a_presets_trainer_settings_reach_the_trainer_and_key_the_cache(lerobot_home):
+    """`trainer:` in the oracle preset: the layers' width and the starting temperature train_sac uses
+    (read back from the weights and the trainer's checkpoint), a cache entry of its own, and nothing
+    added to the settings of a preset without it (the shipped actors' keys stay)."""
+    from lfs_lerobot.presets import PresetError
+
+    wide = make_oracle({**SPEC, "trainer": {"hidden": 32, "init_temperature": 0.1}})
+    plain = make_oracle(SPEC)
+    assert torch.load(wide.path, weights_only=True)["actor"]["net.0.weight"].shape[0] == 32
+    assert torch.load(plain.path, weights_only=True)["actor"]["net.0.weight"].shape[0] == 256
+    assert wide.path != plain.path and "trainer" not in plain.settings()
+    assert wide.settings()["trainer"] == {"hidden": 32, "init_temperature": 0.1}
+    assert make_oracle({**SPEC, "trainer": {"lr": 3e-4}}).settings() == plain.settings()  # a default
+    checkpoint = lerobot_home / "trainer.pt"  # two steps, no update yet: the temperature as it starts
+    train_sac(dmc_training_env("reacher_easy", 1, 2), 2, 0, start_steps=2, init_temperature=0.1,
+              checkpoint=checkpoint, checkpoint_every=1)
+    assert torch.load(checkpoint, weights_only=True)["log_alpha"].exp().item() == pytest.approx(0.1)
+    with pytest.raises(PresetError, match="hiden is not a SAC hyper-parameter; valid: .*hidden"):
+        make_oracle({**SPEC, "trainer": {"hiden": 32}})

@@ -56,9 +56,9 @@ def test_policy_for_the_other_task_is_refused(twin_dataset, tmp_path, capsys):
     assert "outputs 4 action values, but task reach takes 3" in err and "Traceback" not in err
 
 
-def replay_scripted_reach(trials: int, length: int) -> list[bool]:
-    """The scripted demonstrator (noise 0.1, seed 0) replayed here on a fresh twin reset to seeds
-    1000.., each trial's verdict measured from the world state (end-effector to goal)."""
+def replay_scripted_reach(trials: int, length: int, noise: float = 0.1) -> list[bool]:
+    """The scripted demonstrator (noise 0.1 unless given, seed 0) replayed here on a fresh twin reset to
+    seeds 1000.., each trial's verdict measured from the world state (end-effector to goal)."""
     import numpy as np
 
     from lfs_lerobot.robot.configuration_xarm import XarmSimConfig
@@ -69,7 +69,7 @@ def replay_scripted_reach(trials: int, length: int) -> list[bool]:
     fields = robot_fields("xarm7_sim", "reach", {"image_size": 32})
     config = make_robot_config({**fields, "episode_length": length})
     assert isinstance(config, XarmSimConfig)
-    twin, expert = XarmSim(config), ScriptedExpert(noise=0.1, seed=0)
+    twin, expert = XarmSim(config), ScriptedExpert(noise=noise, seed=0)
     twin.connect()
     verdicts = []
     for i in range(trials):
@@ -100,5 +100,25 @@ def test_scripted_eval_on_the_twin_matches_an_independent_replay(tmp_path):
         assert report["provenance"]["eval_seeds"] == [1000 + i for i in range(trials)]
         assert "checkpoint_sha256" not in report["provenance"]  # the scripted demonstrator has none
         assert_versions(report["provenance"]["versions"])
+        verdicts += replayed
+    assert True in verdicts and False in verdicts
+
+
+def test_a_twin_studys_oracle_is_its_demonstrator_without_noise_on_the_runs_seeds(tmp_path):
+    """A study of twin data recorded by the scripted demonstrator gets that demonstrator, noise 0, as its
+    oracle (the runs' evaluation seeds, the env the runs are evaluated in, no dataset needed): its
+    trials against the replay above. Lengths 6 and 14 (as above) so that both verdicts occur."""
+    from lfs_lerobot.cli.study import oracle_on_eval_seeds
+
+    trials, verdicts = 4, []
+    for length in (6, 14):
+        study = {"dataset": "xarm_reach", "record": {"robot": "xarm7_sim", "teleop": "scripted"},
+                 "train": {"eval_episodes": trials}}
+        selection = {"dataset": "xarm_reach", "episode_length": str(length)}
+        figure = oracle_on_eval_seeds(study, selection, tmp_path / f"length{length}")
+        replayed = replay_scripted_reach(trials, length, noise=0.0)
+        assert [r == 1.0 for r in figure["returns"]] == replayed
+        assert figure["success"] == sum(replayed) / trials and figure["first_seed"] == 1000
+        assert json.loads((tmp_path / f"length{length}" / "oracle.json").read_text()) == figure
         verdicts += replayed
     assert True in verdicts and False in verdicts

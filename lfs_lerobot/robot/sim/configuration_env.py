@@ -51,7 +51,7 @@ class LfsXarmSimEnvConfig(LfsEnvConfig):
         if self.render_quality != "default":  # the twin renders through its robot preset's scene
             raise ValueError(f"render_quality={self.render_quality!r}: the xArm twin renders at 'default'.")
         camera = fields_.get("camera_name", "front")
-        if list(self.cameras) != [camera]:
+        if list(self.cameras) not in ([camera], []):  # []: the true state only (the scripted oracle's)
             raise ValueError(f"The twin renders one camera, '{camera}'; got cameras={list(self.cameras)}.")
         self.fps = int(fields_.get("fps", 10))
         self._set_features(len(action_keys(self.task)))

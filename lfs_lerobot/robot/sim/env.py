@@ -1,7 +1,8 @@
 """The twin as a gymnasium env in LeRobot's format: a thin layer over the `xarm_sim` Robot, so the
 gym env, `lerobot-record` and the on-robot evaluation share its features, safety layer and detectors.
 
-Observations: `{"pixels": {camera: HxWx3 uint8}, "agent_pos": [ee_x, ee_y, ee_z, gripper_pos]}`;
+Observations: `{"pixels": {camera: HxWx3 uint8}, "agent_pos": [ee_x, ee_y, ee_z, gripper_pos]}`
+(with `cameras=[]`, `agent_pos` only and nothing rendered: for the scripted oracle on the true state);
 actions: the task's action keys in order. `info["is_success"]` is the paper's detector, applied at
 the last step of the episode (success is judged at the end of a trial).
 """
@@ -34,6 +35,7 @@ class XarmSimEnv(gym.Env):
         self.twin = XarmSim(config)
         self.twin.connect()
         self.camera = config.camera_name
+        self.renders = bool(list(cameras))
         self.keys = action_keys(task)
         self.episode_length = int(episode_length)
         self.task_description = TASK_DESCRIPTIONS[task]
@@ -46,17 +48,19 @@ class XarmSimEnv(gym.Env):
                 np.array([-1, -1, -1, 0], np.float32), np.array([1, 1, 1, 2], np.float32), dtype=np.float32
             )
         image = gym.spaces.Box(0, 255, (config.image_size, config.image_size, 3), dtype=np.uint8)
-        self.observation_space = gym.spaces.Dict(
-            {
-                "pixels": gym.spaces.Dict({self.camera: image}),
-                "agent_pos": gym.spaces.Box(-np.inf, np.inf, (len(STATE_KEYS),), dtype=np.float32),
-            }
-        )
+        spaces = {"agent_pos": gym.spaces.Box(-np.inf, np.inf, (len(STATE_KEYS),), dtype=np.float32)}
+        if self.renders:
+            spaces["pixels"] = gym.spaces.Dict({self.camera: image})
+        self.observation_space = gym.spaces.Dict(spaces)
         self.state_names = list(STATE_KEYS)
         self._steps = 0
         self._last: dict | None = None
 
     def _observation(self) -> dict:
+        if not self.renders:
+            world = self.twin.world
+            self._last = {"agent_pos": np.array([*world.ee_pos(), world.gripper_opening()], np.float32)}
+            return self._last
         obs = self.twin.get_observation()
         self._last = {
             "pixels": {self.camera: obs[self.camera]},

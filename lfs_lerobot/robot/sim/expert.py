@@ -52,3 +52,19 @@ class ScriptedExpert:
             "delta_z": float(delta[2]),
             "gripper": float(gripper),
         }
+
+
+def unperturbed_actor(gain: float = 1.0):
+    """`act(env)` and `reset(env)` of the demonstrator without its noise, on the twin's gym env
+    (`XarmSimEnv`): the twin's oracle for `true_state_episodes`, as a simulator's oracle is run
+    unperturbed on a policy's evaluation seeds."""
+    expert = ScriptedExpert(noise=0.0, gain=gain)
+
+    def act(env) -> np.ndarray:
+        command = expert.act(env.twin)
+        return np.array([command[k] for k in env.keys], np.float32)
+
+    def reset(env) -> None:
+        expert.reset()
+
+    return act, reset
