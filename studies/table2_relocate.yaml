@@ -8,8 +8,8 @@ description: "Table 2 at CPU scale: lfs vs lfs_aug on Adroit relocate, 100 DAPG 
 # by measurement (docs/results/precision_cpu.md; table2_pen's runs predate it). A pen run of 1176
 # steps at 84 px in bf16 takes 6-7.5 min on this project's AMD EPYC (pen_10_demos); relocate's 30 epochs
 # are twice the steps and its episodes twice as long, so a run should take about 15 min there. On a CPU
-# without bf16 instructions, precision=fp32 is faster. Measured there (2026-12-25, alone on 2 cores):
-# 12.5, 13.5 and 11.9 min for the first 3 runs.
+# without bf16 instructions, precision=fp32 is faster. Measured there (2026-12-25, alone on 2 cores
+# but for short test runs beside lfs_aug seed 2): 11.9-15.6 min a run, median 13, 1.3 h for the 6 runs.
 scale: "84 px, 100 demos, 30 epochs (evaluated every 5, 25 episodes, top-3 mean), 3 seeds, bf16"
 dataset: adroit_relocate
 collect:
