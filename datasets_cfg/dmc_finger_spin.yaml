@@ -14,6 +14,8 @@ oracle:                   # state-based SAC trained here on first use, cached by
   seed: 0
   action_repeat: 2        # must match env: (the expert is trained on the same env)
   episode_length: 500
+  trainer:                # train_sac's hyper-parameters that differ from its defaults (docs/oracles.md)
+    init_temperature: 0.1 # at the default 1.0, three trainings settled near 570, below DDPG's 743
 collect:
   episodes: 100
   seed: 0                 # episode i is reset with seed + i (lerobot-eval uses 1000 + i)

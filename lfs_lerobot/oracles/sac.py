@@ -128,7 +128,11 @@ def trainer_hyperparameters(trainer: dict[str, Any] | None = None) -> dict[str, 
     if unknown:
         raise PresetError(f"oracle trainer: {', '.join(unknown)} is not a SAC hyper-parameter; valid: "
                          f"{', '.join(defaults)}.")
-    return {**defaults, **{k: type(defaults[k])(v) for k, v in (trainer or {}).items()}}
+    try:
+        return {**defaults, **{k: type(defaults[k])(v) for k, v in (trainer or {}).items()}}
+    except (TypeError, ValueError):
+        raise PresetError(f"oracle trainer: {trainer} has a value of the wrong type; the defaults: "
+                          f"{defaults}.") from None
 
 
 def _trainer_state(next_step, reset_seed, modules, log_alpha, optimizers, buffer, rng) -> dict[str, Any]:

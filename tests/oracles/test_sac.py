@@ -137,3 +137,5 @@ def test_a_presets_trainer_settings_reach_the_trainer_and_key_the_cache(lerobot_
     assert torch.load(checkpoint, weights_only=True)["log_alpha"].exp().item() == pytest.approx(0.1)
     with pytest.raises(PresetError, match="hiden is not a SAC hyper-parameter; valid: .*hidden"):
         make_oracle({**SPEC, "trainer": {"hiden": 32}})
+    with pytest.raises(PresetError, match="wrong type"):
+        make_oracle({**SPEC, "trainer": {"hidden": "wide"}})
