@@ -11,6 +11,9 @@ scale: "84 px, 100 demos, 100 epochs (evaluated every 2, 25 episodes, top-3 mean
 # Precision: bf16, adopted by measurement (docs/results/precision_cpu.md: on table2_reacher's runs both
 # policies' bf16 means lie inside their fp32 95% intervals and the bf16 - fp32 intervals include 0;
 # a run takes 9 min instead of 16). On a CPU without bf16 instructions, precision=fp32 is faster.
+# Measured (2026-12-25, alone on 2 cores of an AMD EPYC with AVX512-BF16): the first run (lfs seed 1)
+# took 31.2 min: 16.5 min of 3,950 training steps, then 50 evaluations of 25 episodes (about 14 min),
+# so the 10 runs take about 5.2 h here; collecting the 100 demos took 1.2 min.
 dataset: adroit_pen
 collect:
   episodes: 100
