@@ -4,7 +4,10 @@
 # Why 30 epochs: at 6, lfs_aug's training loss was still falling when its runs ended; the paper trains
 # 100. An evaluation every 5 epochs keeps the evaluations' cost near table2's (6 against 6).
 description: "Table 2 at CPU scale: lfs vs lfs_aug on DMC walker-stand, 100 demos, 84 px, 30 epochs"
-scale: "84 px, 100 demos, 30 epochs (evaluated every 5, 10 episodes, top-3 mean), 3 seeds, bf16"
+# Seeds: 5, chosen from the measured cost of the first run (table2_reacher_30ep lfs seed 1: 25.1 min,
+# 2026-12-25, alone on 2 cores of an AMD EPYC with AVX512-BF16): 10 runs of each DMC task are about
+# 4.2 h, which fits #31's 24 h budget beside pen's and relocate's paper-length runs.
+scale: "84 px, 100 demos, 30 epochs (evaluated every 5, 10 episodes, top-3 mean), 5 seeds, bf16"
 # Precision: bf16, adopted by measurement (docs/results/precision_cpu.md: on table2_reacher's runs both
 # policies' bf16 means lie inside their fp32 95% intervals and the bf16 - fp32 intervals include 0;
 # a run takes 9 min instead of 16). On a CPU without bf16 instructions, precision=fp32 is faster.
@@ -19,4 +22,4 @@ train:
   eval_episodes: 10
   precision: bf16
 policies: [lfs, lfs_aug]
-seeds: [1, 2, 3]
+seeds: [1, 2, 3, 4, 5]
