@@ -13,8 +13,8 @@ scale: "84 px, 100 demos, 100 epochs (evaluated every 2, 25 episodes, top-3 mean
 # a run takes 9 min instead of 16). On a CPU without bf16 instructions, precision=fp32 is faster.
 # Measured (2026-12-25, alone on 2 cores of an AMD EPYC with AVX512-BF16): the first run (lfs seed 1)
 # took 31.2 min: 16.5 min of 3,950 training steps, then 50 evaluations of 25 episodes (about 14 min),
-# so the 10 runs take about 5.2 h here; collecting the 100 demos took 1.2 min. Its first 6 runs took
-# 29.6-34.7 min (median 32.6).
+# so the 10 runs take about 5.2 h here; collecting the 100 demos took 1.2 min. Its first 8 runs took
+# 29.6-34.7 min (median 31.9).
 dataset: adroit_pen
 collect:
   episodes: 100
